@@ -32,6 +32,7 @@ __all__ = [
     "find_roots_series",
     "default_region",
     "predicted_values",
+    "polish_roots",
     "zero_count",
     "zero_counts",
     "classify_root",
@@ -701,6 +702,55 @@ def find_roots(
         model, [speed], regions=[region], method=method, previous=previous, max_rounds=max_rounds,
         dense_fallback=dense_fallback,
     )[0]
+
+
+def polish_roots(
+    model: RotorModel,
+    speed: float,
+    starts: "np.ndarray | list[complex]",
+    *,
+    region: SearchRegion | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Newton-converge a few roots from nearby starting points, without certification.
+
+    Every starting point is iterated with the deflated Newton step of
+    :func:`find_roots`, deflated by the other iterates (so that two starting
+    points do not settle on the same root).  Nothing is counted: the values
+    are roots of the determinant but there is no guarantee that they are all
+    the roots anywhere.  Use it to follow known roots between speeds whose
+    root sets were certified (e.g. to locate where one real part crosses
+    zero), and certify the speed finally reported with :func:`find_roots`.
+
+    Parameters
+    ----------
+    model : RotorModel
+        The lumped rotor.
+    speed : float
+        Running speed Omega [rad/s].
+    starts : array_like of complex
+        Starting points [1/s] in the rotating frame, e.g. roots at a nearby
+        speed moved by :func:`predicted_values`; upper half plane.
+    region : SearchRegion, optional
+        Sets the tolerances and the distance beyond which an iterate is
+        abandoned (default: :func:`default_region`).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Final iterates (upper half plane, real roots on the real axis) and a
+        boolean mask of those that converged, each of shape (len(starts),).
+    """
+    if region is None:
+        region = default_region(model, speed)
+    starts = np.atleast_1d(np.asarray(starts, dtype=complex)).ravel()
+    starts = np.where(starts.imag < 0, starts.conj(), starts)
+    system = transfer_system(model, float(speed))
+    x, ok = _newton_batch(
+        system, starts, np.zeros(starts.size, dtype=int), [np.zeros(0, dtype=complex)],
+        np.array([region.size]), regions=[region],
+    )
+    x = np.where(x.imag < 0, x.conj(), x)
+    return x, ok
 
 
 def find_roots_series(

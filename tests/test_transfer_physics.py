@@ -188,3 +188,24 @@ def test_single_station_rotor_with_free_slopes() -> None:
         assert np.sort(roots.values.imag) == pytest.approx(expected, rel=1e-12)
         assert roots.values.real == pytest.approx([-c / (2 * m)] * 2, rel=1e-12)
         assert_same_roots(roots.values, find_roots(model, speed, region=region, method="dense").values)
+
+
+def test_polished_roots_from_a_nearby_speed_are_the_dense_roots() -> None:
+    """polish_roots follows every root from a nearby speed to the dense roots at the new one.
+
+    Reference: the dense formulation (independent matrices), 1e-8 relative.
+    """
+    from asymrotor_cli.roots import polish_roots, predicted_values
+
+    model = flexible_rotor(stations=14)
+    region = SearchRegion.for_speed(420.0, 500.0)
+    before = find_roots(model, 400.0, region=region)
+    values, converged = polish_roots(model, 420.0, predicted_values(before, 420.0), region=region)
+    assert converged.all()
+    reference = dense_roots(model, 420.0)
+    reference = reference[reference.imag >= 0]
+    for value in values:
+        gap = np.min(np.abs(reference - value))
+        assert gap <= 1e-8 * abs(value)
+    # distinct roots: deflation keeps two starting points off the same root
+    assert len(set(np.round(values, 6))) == len(values)
