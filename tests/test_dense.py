@@ -24,6 +24,7 @@ well-conditioned), band ends and thresholds as stated at each test.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -602,3 +603,116 @@ def test_shaft_stiffness_is_symmetric_with_four_rigid_body_modes() -> None:
     np.testing.assert_allclose(stiffness, stiffness.T, atol=1e-9 * np.abs(stiffness).max())
     eigenvalues = np.linalg.eigvalsh(stiffness)
     assert np.count_nonzero(np.abs(eigenvalues) < 1e-9 * eigenvalues.max()) == 4
+
+
+# ---------------------------------------------------------------- massless, unsupported stations
+
+
+def split(model: RotorModel, index: int, fractions: tuple[float, ...]) -> RotorModel:
+    """Field ``index`` cut at ``fractions`` of its length by massless, unsupported stations."""
+    field, left = model.fields[index], model.stations[index]
+    cuts = (0.0, *sorted(fractions), 1.0)
+    new = tuple(
+        Station(f"cut{index}_{j}", left.axial_position + f * field.length, 0.0, 0.0, 0.0)
+        for j, f in enumerate(cuts[1:-1])
+    )
+    pieces = tuple(
+        Field((b - a) * field.length, *astuple_tail(field)) for a, b in zip(cuts[:-1], cuts[1:])
+    )
+    shifted = tuple(
+        replace(s, station_index=s.station_index + len(new)) if s.station_index > index else s
+        for s in model.supports
+    )
+    return RotorModel(
+        model.stations[: index + 1] + new + model.stations[index + 1 :],
+        model.fields[:index] + pieces + model.fields[index + 1 :],
+        shifted,
+    )
+
+
+def astuple_tail(field: Field) -> tuple:
+    """A field's parameters after its length."""
+    return (field.elastic_modulus, field.shear_modulus, field.area, field.second_moment_xi,
+            field.second_moment_eta, field.shear_coefficient, field.principal_angle, field.name)
+
+
+def asymmetric_rotor() -> RotorModel:
+    """``symmetric_rotor(6)`` with flats of a different orientation on every field."""
+    base = symmetric_rotor(6)
+    fields = tuple(
+        Field(f.length, E, G, f.area, 3e-7, (1.2 + 0.3 * i) * 1e-7, 0.88, 0.4 * i - 1.0)
+        for i, f in enumerate(base.fields)
+    )
+    return RotorModel(base.stations, fields, base.supports)
+
+
+def relative_gap(values: np.ndarray, expected: np.ndarray) -> float:
+    assert values.shape == expected.shape
+    return float(np.max(np.abs(values - expected) / np.abs(expected)))
+
+
+@pytest.mark.parametrize(
+    "cuts",
+    [
+        {1: (0.5,)},
+        {0: (0.1, 0.3, 0.75), 3: (0.5,)},
+        {2: (1e-3,)},  # a 0.16 mm field, ~1e9 times stiffer in bending than the others
+        {2: (1e-3, 1.0 - 1e-3)},
+    ],
+)
+@pytest.mark.parametrize("soft", [False, True])
+def test_massless_stations_that_split_fields_change_no_root(cuts: dict, soft: bool) -> None:
+    """The fields either side of an empty station act in series; the roots must not move.
+
+    ``soft``: one bearing of 1e6 N/m, so that the lowest roots (the rotor
+    rocking on it) depend on stiffnesses 1e-4 of the shaft's.  Condensing the
+    empty station from the assembled stiffness, as dense.py did before the
+    fields were merged by their flexibilities, moved those roots by 1e-7
+    relative after a cut at 1e-3 (with the two bearings by 3e-9); now they
+    move by 6e-11 at most (1e-12 with the cut in the middle of a field).
+    """
+    model = asymmetric_rotor()
+    if soft:
+        model = RotorModel(model.stations, model.fields, (
+            support(1, stiffness=1e6, cross_stiffness=1e5, damping=30.0, angular_stiffness=100.0),))
+    cut = model
+    for index in sorted(cuts, reverse=True):
+        cut = split(cut, index, cuts[index])
+    for speed in (0.0, 400.0, 1500.0):
+        expected, found = dense_roots(model, speed), dense_roots(cut, speed)
+        assert relative_gap(found, expected) < 1e-9
+        assert relative_gap(dense_roots(cut, speed, polish=0), dense_roots(model, speed, polish=0)) < 1e-9
+
+
+def test_split_station_mode_shape_is_the_static_deflection() -> None:
+    """Central load on a pinned beam at L/4: w = 11/16 w_centre, w' = 9/(4 L) w_centre."""
+    model = split(jeffcott(), 0, (0.5,))
+    length = 2 * jeffcott().fields[0].length
+    values, vectors = dense_eigen(model, 0.0)
+    assert values.size == 4
+    for vector in vectors.T:
+        plane = int(np.argmax(np.abs(vector[8:10])))
+        centre = vector[8 + plane]
+        assert vector[4 + plane] / centre == pytest.approx(11 / 16, rel=1e-9)
+        assert vector[6 + plane] / centre == pytest.approx(9 / (4 * length), rel=1e-9)
+
+
+def test_massless_overhang_moves_rigidly_and_changes_no_root() -> None:
+    """Two empty stations beyond the last one: no roots of their own, a rigid extension."""
+    model = asymmetric_rotor()
+    last = model.stations[-1]
+    tips = (Station("tip1", last.axial_position + 0.05, 0.0, 0.0, 0.0),
+            Station("tip2", last.axial_position + 0.12, 0.0, 0.0, 0.0))
+    pieces = (Field(0.05, *astuple_tail(model.fields[-1])), Field(0.07, *astuple_tail(model.fields[0])))
+    longer = RotorModel(model.stations + tips, model.fields + pieces, model.supports)
+    values, vectors = dense_eigen(longer, 700.0)
+    reference, reference_vectors = dense_eigen(model, 700.0)
+    assert relative_gap(values, reference) < 1e-12
+    n = 4 * model.station_count
+    for vector, expected in zip(vectors[:n].T, reference_vectors.T):  # the same up to a factor
+        factor = np.vdot(expected, vector)
+        np.testing.assert_allclose(vector, factor * expected, atol=1e-9 * abs(factor))
+    end = vectors[n - 4 : n]
+    for tip, distance in ((vectors[n : n + 4], 0.05), (vectors[n + 4 :], 0.12)):
+        np.testing.assert_allclose(tip[:2], end[:2] + distance * end[2:], atol=1e-12)
+        np.testing.assert_allclose(tip[2:], end[2:], atol=1e-12)

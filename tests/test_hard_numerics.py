@@ -355,15 +355,6 @@ def short_stiff_field_rotor() -> RotorModel:
     return RotorModel(stations, fields, supports)
 
 
-SPLIT_DENSE_REASON = (
-    "dense reference: condensing the massless station of a 4 mm field of a 73 mm shaft "
-    "(K_ss ~ 1e13 N/m against supports of 1e6) moves the lowest root (|S| = 23.7) by ~5e-8 "
-    "relative; the transfer matrices get it right (residual 1e-16) (dense.py: "
-    "geometry/dense developer)"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=SPLIT_DENSE_REASON)
 def test_dense_roots_do_not_change_when_a_short_stiff_field_is_split() -> None:
     model = short_stiff_field_rotor()
     speed = 51.02217475447936
