@@ -63,6 +63,45 @@ from .errors import OptionError
 __all__ = ["app", "main"]
 
 
+def _shown(value: Any) -> str:
+    """A value given on the command line, quoted, escaped and at most about 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:56] + "...'"
+
+
+def _usage_message(error: Exception) -> str:
+    """typer's message for a usage error, with the value that was given.
+
+    typer from 0.2x converts option values with pydantic and reports only
+    what was expected ("Invalid value for '--count': Input should be a valid
+    integer, unable to parse string as an integer"); the value given is in
+    the validation error the usage error was raised from.  That becomes
+    "Invalid value for '--count': expected a valid integer, got 'abc'".
+    Messages that carry no validation error (older typer, whose click types
+    quote the value themselves; missing options; unknown commands) are kept.
+    """
+    message = one_line(error.format_message())
+    errors = getattr(error.__cause__, "errors", None)
+    if getattr(error, "param", None) is None or not callable(errors):
+        return message
+    try:
+        first = errors()[0]
+        given = _shown(first["input"])
+        reason = one_line(str(first["msg"]))
+    except (LookupError, TypeError, AttributeError):
+        return message
+    detail = one_line(str(getattr(error, "message", "")))
+    if not detail or not message.endswith(detail):
+        return message
+    prefix = message[: len(message) - len(detail)]
+    reason = reason.removeprefix("Value error, ").rstrip(".")
+    if reason.startswith("Input should be "):
+        reason = "expected " + reason.removeprefix("Input should be ").split(", ")[0]
+    if given in reason:
+        return prefix + reason
+    return f"{prefix}{reason}, got {given}"
+
+
 class _OneLineErrors(TyperGroup):
     """A command group whose usage errors are one line on stderr, exit 2."""
 
@@ -77,7 +116,7 @@ class _OneLineErrors(TyperGroup):
                 sys.exit(getattr(error, "exit_code", EXIT_BAD_INPUT))
             context = getattr(error, "ctx", None)
             hint = f" (see '{context.command_path} --help')" if context is not None else ""
-            typer.echo(f"asymrotor: error: {one_line(error.format_message())}{hint}", err=True)
+            typer.echo(f"asymrotor: error: {_usage_message(error)}{hint}", err=True)
             sys.exit(getattr(error, "exit_code", EXIT_BAD_INPUT))
         except typer.Abort:
             if not standalone_mode:

@@ -67,14 +67,17 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["model", "missing.yaml"], ["missing.yaml"]),
     (["model", R, "--speed-rpm", "-5"], ["--speed-rpm", "non-negative"]),
     (["model", R, "--speed-rpm", "nan"], ["--speed-rpm"]),
-    (["model", R, "--speed-rpm", "fast"], ["--speed-rpm", "valid number"]),
+    (["model", R, "--speed-rpm", "fast"], ["--speed-rpm", "expected a valid number", "got 'fast'"]),
+    (["model", R, "--speed-rpm", ""], ["--speed-rpm", "got ''"]),
     (["model", R, "--jsn"], ["--jsn"]),
     (["model"], ["ROTOR"]),
     # ---- eig
     (["eig", R], ["--speed-rpm"]),
     (["eig", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
     (["eig", R, "--speed-rpm", "inf"], ["--speed-rpm"]),
-    (["eig", R, "--speed-rpm", "1000", "--method", "magic"], ["--method", "magic"]),
+    (["eig", R, "--speed-rpm", "1000", "--method", "magic"], ["--method", "'magic'", "one of 'tmm', 'dense'"]),
+    (["eig", R, "--speed-rpm", "1000", "--method", "Dense"], ["--method", "'Dense'", "one of"]),
+    (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "twice"], ["--frequency-factor", "got 'twice'"]),
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "0"], ["frequency factor"]),
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "-2"], ["frequency factor"]),
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "nan"], ["frequency factor"]),
@@ -86,7 +89,16 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["sweep", R, "--out", OUT, "--count", "0"], ["--count", "at least 2", "0"]),
     (["sweep", R, "--out", OUT, "--count", "1"], ["--count", "at least 2"]),
     (["sweep", R, "--out", OUT, "--count", "-4"], ["--count"]),
-    (["sweep", R, "--out", OUT, "--count", "many"], ["--count", "valid integer"]),
+    (["sweep", R, "--out", OUT, "--count", "many"], ["--count", "expected a valid integer", "got 'many'"]),
+    (["sweep", R, "--out", OUT, "--count", "abc"], ["--count", "expected a valid integer", "got 'abc'"]),
+    (["sweep", R, "--out", OUT, "--count=2.5"], ["--count", "integer", "got '2.5'"]),
+    (["sweep", R, "--out", OUT, "--count", "1e3"], ["--count", "integer", "got '1e3'"]),
+    (["sweep", R, "--out", OUT, "--count", "x" * 500], ["--count", "got 'xxxx", "...'"]),
+    (["sweep", R, "--out", OUT, "--count", "7\n8"], ["--count", "got '7\\n8'"]),
+    (["sweep", R, "--out", OUT, "--count"], ["--count", "requires an argument"]),
+    (["sweep", R, "--out", OUT, "--from-rpm", "x"], ["--from-rpm", "expected a valid number", "got 'x'"]),
+    (["sweep", R, "--out", OUT, "--to-rpm", "9000rpm"], ["--to-rpm", "got '9000rpm'"]),
+    (["sweep", R, "--out", OUT, "--no-plot=yes"], ["--no-plot", "does not take a value"]),
     (["sweep", R, "--out", OUT, "--from-rpm", "-5", "--to-rpm", "1000"], ["--from-rpm", "negative"]),
     (["sweep", R, "--out", OUT, "--from-rpm", "0", "--to-rpm", "-1000"], ["--to-rpm", "negative"]),
     (["sweep", R, "--out", OUT, "--from-rpm", "5000", "--to-rpm", "1000"], ["--to-rpm", "--from-rpm"]),
@@ -94,7 +106,7 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["sweep", R, "--out", OUT, "--to-rpm", "inf"], ["--to-rpm", "finite"]),
     (["sweep", R, "--out", OUT, "--from-rpm", "nan"], ["--from-rpm", "finite"]),
     (["sweep", R, "--out", OUT, "--from-rpm", "20000"], ["--from-rpm", "top speed"]),
-    (["sweep", R, "--out", OUT, "--method", "magic"], ["--method", "magic"]),
+    (["sweep", R, "--out", OUT, "--method", "magic"], ["--method", "'magic'", "one of 'tmm', 'dense'"]),
     (["sweep", R, "--out", OUT, "--frequency-factor", "0"], ["frequency factor"]),
     (["sweep", "missing.yaml", "--out", OUT], ["missing.yaml"]),
     (["sweep", R, "--out", OUT, "--frm", "3"], ["--frm"]),
@@ -123,6 +135,10 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["threshold", R, "--out", OUT, "--param", "supports.damper.damping", "--from", "100", "--to", "900",
       "--param-count", "1"], ["--param-count", "at least 2"]),
     (["threshold", R, "--out", OUT, "--tolerance-rpm", "-1"], ["--tolerance-rpm"]),
+    (["threshold", R, "--out", OUT, "--tolerance-rpm", "five"], ["--tolerance-rpm", "got 'five'"]),
+    (["threshold", R, "--out", OUT, "-j", "two"], ["--jobs", "-j", "expected a valid integer", "got 'two'"]),
+    (["threshold", R, "--out", OUT, "--param", "supports.damper.damping", "--from", "100", "--to", "900",
+      "--param-count", "ten"], ["--param-count", "got 'ten'"]),
     (["threshold", R, "--out", OUT, "--expect", "nothere.csv"], ["nothere.csv"]),
     (["threshold", R, R, "--out", OUT], ["more than once", "rotor.yaml"]),
     (["threshold", R, "round.yaml", "--out", OUT, "--param", "supports.damper.damping", "--from", "1",
@@ -146,6 +162,8 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["diameter-scan", R, "--out", OUT, "--from", "4 cm", "--to", "6 cm"], ["across the flats"]),
     (["diameter-scan", R, "--out", OUT, "--from", "5 cm", "--to", "6 cm", "--jobs", "-1"], ["--jobs"]),
     (["diameter-scan", R, "--out", OUT, "--to", "6 cm"], ["--from"]),
+    (["diameter-scan", R, "--out", OUT, "--from", "5 cm", "--to", "6 cm", "--speed-count", "q"],
+     ["--speed-count", "got 'q'"]),
     (["diameter-scan", "round.yaml", "--out", OUT, "--from", "5 cm", "--to", "6 cm"], ["flats"]),
     (["diameter-scan", "missing.yaml", "--out", OUT, "--from", "5 cm", "--to", "6 cm"], ["missing.yaml"]),
     # ---- response
@@ -160,10 +178,13 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["response", R, "--out", OUT, "--gravity", "9.8 m"], ["--gravity"]),
     (["response", R, "--out", OUT, "--gravity", "-9.8 m/s^2"], ["--gravity", "negative"]),
     (["response", R, "--out", OUT, "--orbit-rpm", "-10"], ["--orbit-rpm"]),
+    (["response", R, "--out", OUT, "--orbit-rpm", "slow"], ["--orbit-rpm", "got 'slow'"]),
+    (["response", R, "--out", OUT, "--count", "zz"], ["--count", "got 'zz'"]),
     (["response", "missing.yaml", "--out", OUT], ["missing.yaml"]),
     # ---- halfpower
     (["halfpower", "missing.csv"], ["missing.csv"]),
     (["halfpower", C, "--order", "0"], ["--order"]),
+    (["halfpower", C, "--order", "second"], ["--order", "expected a valid integer", "got 'second'"]),
     (["halfpower", C, "--column", "nothere"], ["nothere"]),
     (["halfpower", R], ["rotor.yaml"]),
 ]
@@ -217,6 +238,86 @@ def test_every_command_has_a_bad_option_case():
     commands = set(typer.main.get_command(app).commands)
     covered = {args[0] for args, _ in CASES}
     assert commands <= covered, commands - covered
+
+
+#: Arguments that make each command valid, so that the one bad option is the only thing wrong.
+VALID_ARGS = {
+    "model": [R],
+    "eig": [R, "--speed-rpm", "1000"],
+    "schema": [],
+    "sweep": [R, "--out", OUT],
+    "threshold": [R, "--out", OUT],
+    "diameter-scan": [R, "--out", OUT, "--from", "5 cm", "--to", "6 cm"],
+    "response": [R, "--out", OUT],
+    "halfpower": [C],
+}
+
+
+def _typed_options() -> list[tuple[str, str, str]]:
+    """(command, option, kind) for every integer, number or choice option of every command."""
+    import enum
+
+    import typer.main
+
+    found = []
+    for name, command in sorted(typer.main.get_command(app).commands.items()):
+        for param in command.params:
+            if not param.opts[0].startswith("--") or getattr(param, "is_flag", False):
+                continue
+            annotation = getattr(getattr(param, "type_descriptor", None), "annotation", None)
+            if annotation is None:  # typer before the pydantic conversion: click types
+                kind = {"integer": "integer", "float": "number", "choice": "choice"}.get(
+                    getattr(param.type, "name", ""))
+            elif isinstance(annotation, type) and issubclass(annotation, enum.Enum):
+                kind = "choice"
+            else:
+                kind = {int: "integer", float: "number"}.get(annotation)
+            if kind:
+                found.append((name, param.opts[0], kind))
+    return found
+
+
+TYPED_OPTIONS = _typed_options()
+
+
+def test_every_command_is_in_the_valid_arguments():
+    import typer.main
+
+    assert set(typer.main.get_command(app).commands) == set(VALID_ARGS)
+    assert {command for command, _, _ in TYPED_OPTIONS} == set(VALID_ARGS) - {"schema"}
+
+
+@pytest.mark.parametrize("command, option, kind", TYPED_OPTIONS,
+                         ids=[f"{c} {o}" for c, o, _ in TYPED_OPTIONS])
+def test_a_value_that_does_not_parse_is_echoed_with_what_was_expected(workdir, command, option, kind):
+    """Every integer, number and choice option of every command: the value given is in the line."""
+    bad = "magic" if kind == "choice" else "abc"
+    before = _listing(workdir)
+    result = CliRunner().invoke(app, [command, *VALID_ARGS[command], option, bad])
+    line = assert_clean_failure(result, [option, f"'{bad}'"])
+    expected = {"integer": ["integer"], "number": ["number", "float"], "choice": ["one of"]}[kind]
+    assert any(word in line for word in expected), line
+    assert not (workdir / OUT).exists()
+    assert _listing(workdir) == before
+
+
+def test_the_valid_arguments_are_valid(workdir, monkeypatch):
+    """Control for the test above: without the bad option every command gets past parsing."""
+    import asymrotor_cli.cli as cli
+    import asymrotor_cli.cli_response as cli_response
+    from asymrotor_cli.errors import OptionError
+
+    def stop(path):  # reading the rotor file means the options parsed; stop there
+        raise OptionError("options parsed")
+
+    monkeypatch.setattr(cli, "read_rotor", stop)
+    monkeypatch.setattr(cli_response, "read_rotor", stop)
+    for command, args in VALID_ARGS.items():
+        result = CliRunner().invoke(app, [command, *args])
+        if R in args:
+            assert result.stderr == "asymrotor: error: options parsed\n", (command, result.stderr)
+        else:
+            assert result.exit_code == 0, (command, result.stderr)
 
 
 def test_error_line_names_the_file_for_a_directory_given_as_rotor(workdir):
