@@ -13,7 +13,10 @@
 * An incomplete root search is never reported as "stable": every command
   that judges stability warns on stderr, exits 1 (0 with
   ``--accept-incomplete``, still warning) and leaves the verdict empty in its
-  files; a genuinely incomplete search (no monkeypatching) does the same.
+  files; so does a genuinely incomplete search, with roots really missing
+  (the real solver with no search rounds, through its public ``max_rounds``
+  and ``dense_fallback`` parameters), also when only some speeds are
+  incomplete.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import re
 import shutil
@@ -388,36 +392,98 @@ def test_incomplete_json_says_stable_null(tmp_path, monkeypatch):
     assert json.loads(eig.stdout)["complete"] is False
 
 
-GENUINELY_HARD_YAML = """\
-name: stiff interior bearings
-materials:
-  steel: {elastic_modulus: 200 GPa, poisson_ratio: 0.3, density: 7850 kg/m^3}
-stations:
-  - {name: left, z: 0 m}
-  - {name: brg_left, z: 0.1 m}
-  - {name: disk, z: 0.5 m, mass: 10 kg, transverse_inertia: 0.025 kg*m^2, polar_inertia: 0.05 kg*m^2}
-  - {name: brg_right, z: 0.9 m}
-  - {name: right, z: 1 m}
-sections:
-  - {name: shaft, from: left, to: right, material: steel,
-     shape: {type: flats, major_diameter: 5 cm, across_flats: 4.6 cm}}
-supports:
-  - {name: b1, station: brg_left, stiffness: 3e10 N/m, damping: 2000 N*s/m}
-  - {name: b2, station: brg_right, stiffness: 3e10 N/m, damping: 2000 N*s/m}
-analysis: {speed_from: 1000 rpm, speed_to: 6000 rpm, speed_count: 3, max_field_length: 4 cm}
-"""
+def starve_the_search(monkeypatch, from_rpm: float = 0.0) -> None:
+    """Genuinely incomplete root searches: the real solver, told to look for no roots.
+
+    From ``from_rpm`` on, both entry points of the root search
+    (``find_roots``, ``find_roots_series``) are called with their public
+    parameters ``max_rounds=0`` (no search round with fresh starting points)
+    and ``dense_fallback=False`` (no starting points from the dense
+    formulation), and without the starting points an analysis passes
+    (``previous``, ``guesses``).  The argument principle still counts the
+    roots, none is found, and the solver itself reports the set incomplete
+    with its own warning ("found 0 zeros but the argument principle counts
+    N").  Below ``from_rpm`` the searches are the ordinary ones.  Nothing in
+    the package is changed; unlike :func:`pretend_incomplete` the roots are
+    really missing, as they would be on a rotor the solver cannot handle.
+    """
+    from asymrotor_cli import roots
+
+    real, real_series = roots.find_roots, roots.find_roots_series
+    cut = from_rpm * math.pi / 30
+
+    def starved(kwargs: dict) -> dict:
+        kwargs = {k: v for k, v in kwargs.items() if k not in ("previous", "guesses")}
+        return {**kwargs, "max_rounds": 0, "dense_fallback": False}
+
+    def find_roots(model, speed, **kwargs):
+        return real(model, speed, **(starved(kwargs) if speed >= cut else kwargs))
+
+    def find_roots_series(model, speeds, **kwargs):
+        speeds = [float(s) for s in speeds]
+        if all(s < cut for s in speeds):
+            return real_series(model, speeds, **kwargs)
+        regions, guesses = kwargs.pop("regions", None), kwargs.pop("guesses", None)
+        out = []
+        for i, s in enumerate(speeds):  # one speed at a time, so that each gets its own treatment
+            single = dict(kwargs, regions=None if regions is None else [regions[i]])
+            if guesses is not None:
+                single["guesses"] = [guesses[i]]
+            out.extend(real_series(model, [s], **(starved(single) if s >= cut else single)))
+        return tuple(out)
+
+    monkeypatch.setattr(roots, "find_roots", find_roots)
+    monkeypatch.setattr(roots, "find_roots_series", find_roots_series)
 
 
-def test_a_genuinely_incomplete_search_is_reported_through_the_cli(tmp_path):
-    """Bearings 1e4 x stiffer than the shaft (see test_hard_numerics): no monkeypatching."""
-    rotor = tmp_path / "hard.yaml"
-    rotor.write_text(GENUINELY_HARD_YAML)
-    result = run(["eig", str(rotor), "--speed-rpm", "3000"])
-    if result.exit_code == 0:
-        pytest.skip("the search is complete on this rotor now (solver improved): nothing to report")
-    assert result.exit_code == 1, result.stderr
-    assert "INCOMPLETE" in result.stdout
-    assert "could not be certified complete" in result.stderr
-    swept = run(["sweep", str(rotor), "--no-plot", "--out", str(tmp_path / "o")])
-    assert swept.exit_code == 1
+GENUINE_WARNING = re.compile(r"at [0-9.]+ rpm found 0 zeros but the argument principle counts [1-9][0-9]* in the search region")
+
+
+@pytest.mark.parametrize("kind", sorted(STABILITY_COMMANDS))
+def test_a_genuinely_incomplete_search_warns_exits_1_and_never_says_stable(tmp_path, monkeypatch, kind):
+    """Roots really missing (see :func:`starve_the_search`), every command that judges stability."""
+    rotor = _damped_rotor(tmp_path)
+    args = [a.format(rotor=rotor) for a in STABILITY_COMMANDS[kind]]
+    if kind != "eig":
+        args += ["--out", str(tmp_path / "out")]
+    starve_the_search(monkeypatch)
+    for accept in (False, True):
+        result = run(args + (["--accept-incomplete"] if accept else []))
+        assert result.exit_code == (0 if accept else 1), (result.stdout, result.stderr)
+        assert "Traceback" not in result.stderr
+        assert result.exception is None or isinstance(result.exception, SystemExit), result.exception
+        assert GENUINE_WARNING.search(result.stderr), result.stderr
+        assert "could not be certified complete" in result.stderr
+        assert all(line.startswith("asymrotor: warning: ") for line in result.stderr.splitlines()), result.stderr
+        assert not stable_claims(result.stdout), result.stdout
+        for table in (tmp_path / "out").glob("*.csv") if kind != "eig" else ():
+            _assert_no_stable_verdict(table)
+    if kind == "eig":
+        assert "INCOMPLETE" in result.stdout
+
+
+def test_a_search_incomplete_above_one_speed_is_reported_for_those_speeds_only(tmp_path, monkeypatch):
+    """Complete at 4000 rpm, genuinely incomplete at 6500 and 9000 rpm."""
+    rotor = _damped_rotor(tmp_path)
+    starve_the_search(monkeypatch, from_rpm=6000)
+    below = run(["eig", rotor, "--speed-rpm", "5000"])
+    assert below.exit_code == 0 and below.stderr == "", below.stderr
+    assert "search complete" in below.stdout
+    above = run(["eig", rotor, "--speed-rpm", "7000"])
+    assert above.exit_code == 1 and "INCOMPLETE" in above.stdout
+    swept = run(["sweep", rotor, "--count", "3", "--no-plot", "--out", tmp_path / "o"])
+    assert swept.exit_code == 1, swept.stderr
     assert not stable_claims(swept.stdout), swept.stdout
+    assert "at 6500 rpm found 0 zeros" in swept.stderr and "at 9000 rpm found 0 zeros" in swept.stderr
+    assert "at 4000 rpm" not in swept.stderr
+    text = (tmp_path / "o" / "r-sweep.csv").read_text()
+    rows = list(csv.DictReader(io.StringIO("".join(l for l in text.splitlines(True) if not l.startswith("#")))))
+    assert rows and {row["speed_rpm"] for row in rows} == {"4000"}  # no roots where none were found
+    assert all(row["complete"] == "true" for row in rows)
+    assert "# WARNING: root search incomplete" in text
+    for kind in ("threshold", "param", "diameter-scan", "response"):
+        args = [a.format(rotor=rotor) for a in STABILITY_COMMANDS[kind]] + ["--out", str(tmp_path / kind)]
+        result = run(args)
+        assert result.exit_code == 1, (kind, result.stderr)
+        assert "at 9000 rpm found 0 zeros" in result.stderr, (kind, result.stderr)
+        assert not stable_claims(result.stdout), (kind, result.stdout)
