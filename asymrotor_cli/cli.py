@@ -549,8 +549,9 @@ def _threshold_summary(rotor: Path, rotor_model: Any, result: Any) -> str:
     else:
         verdict = "stable" if result.stable else "stability UNKNOWN (root search incomplete)"
         speeds = result.sweep.speeds
-        text = (f"{rotor.name}: {verdict} from {rpm_text(speeds[0])} to {rpm_text(speeds[-1])}; "
-                f"least stable root {number_text(result.peak_real, '.6g')} 1/s at {rpm_text(result.peak_speed)}")
+        least = (f"least stable root {number_text(result.peak_real, '.6g')} 1/s at {rpm_text(result.peak_speed)}"
+                 if math.isfinite(result.peak_real) else "no root found")  # -inf: every set empty
+        text = f"{rotor.name}: {verdict} from {rpm_text(speeds[0])} to {rpm_text(speeds[-1])}; {least}"
         if root is not None:
             text += f" (log decrement {number_text(root.log_decrement)}, {root.whirl_frequency_hz:.6g} Hz)"
     reference = rotor_model.reference
@@ -651,9 +652,11 @@ def _parameter_summary(rotor: Path, result: Any, unit: str, scale: float, writte
         side = "unstable" if min(peaks) > result.real_tolerance else "stable"
         if side == "stable" and not result.complete:
             side = "stability UNKNOWN (root search incomplete)"
+        found = [peak for peak in peaks if math.isfinite(peak)]  # -inf: no root found at that value
+        peak_range = f"peak real part {min(found):.4g} to {max(found):.4g} 1/s" if found else "no root found"
         text = (f"{rotor.name}: {result.path}: no threshold between {result.values[0] / scale:.6g} and "
                 f"{result.values[-1] / scale:.6g} {unit}; {side}{'' if 'UNKNOWN' in side else ' throughout'} "
-                f"(peak real part {min(peaks):.4g} to {max(peaks):.4g} 1/s)")
+                f"({peak_range})")
     else:
         text = (f"{rotor.name}: threshold {result.path} = {value / scale:.6g} {unit} "
                 f"({value:.6g} SI): the peak real part over the speed range reaches zero there")
@@ -751,8 +754,9 @@ def _diameter_summary(rotor: Path, result: Any, written: Sequence[Path]) -> str:
             state = f"unstable {rpm_text(p.unstable_from)} to {rpm_text(p.unstable_to)}"
         else:
             state = "stable" if p.threshold.stable else "stability unknown (incomplete)"
-        lines.append(f"  D = {p.major_diameter * 100:.5g} cm: peak real part {p.peak_real:.5g} 1/s "
-                     f"at {rpm_text(p.peak_speed)}, {state}")
+        peak = (f"peak real part {p.peak_real:.5g} 1/s at {rpm_text(p.peak_speed)}"
+                if math.isfinite(p.peak_real) else "no root found")
+        lines.append(f"  D = {p.major_diameter * 100:.5g} cm: {peak}, {state}")
     stabilising = result.stabilising_diameter
     if stabilising is None:
         lines.append("  no stabilising diameter in the scanned range (the peak real part does not cross zero)")

@@ -456,6 +456,7 @@ def test_a_genuinely_incomplete_search_warns_exits_1_and_never_says_stable(tmp_p
         assert "could not be certified complete" in result.stderr
         assert all(line.startswith("asymrotor: warning: ") for line in result.stderr.splitlines()), result.stderr
         assert not stable_claims(result.stdout), result.stdout
+        assert "-inf" not in result.stdout, result.stdout  # the peak of no roots at all is not a number to print
         for table in (tmp_path / "out").glob("*.csv") if kind != "eig" else ():
             _assert_no_stable_verdict(table)
     if kind == "eig":
