@@ -356,15 +356,7 @@ def zero_counts(
         mids: list[np.ndarray] = []
         where: list[tuple[int, np.ndarray]] = []
         for i in pending:
-            increment = _wrap(np.diff(phases[i]))
-            predicted = np.imag(0.5 * (logds[i][1:] + logds[i][:-1]) * np.diff(points[i]))
-            bad = (np.abs(increment) > max_step) | (np.abs(increment - predicted) > 0.4 * max_step)
-            # A zero within about half a step of the segment turns the phase by up to
-            # 2 pi between two samples, which would wrap away unseen; it also makes
-            # |Delta'/Delta| * step large at the ends of the segment.
-            h = np.abs(np.diff(points[i]))
-            bad |= (np.abs(logds[i][1:]) * h > 1.0) | (np.abs(logds[i][:-1]) * h > 1.0)
-            bad |= ~np.isfinite(increment) | ~np.isfinite(predicted)
+            bad = _unresolved_steps(points[i], phases[i], logds[i], max_step)
             idx = np.nonzero(bad)[0]
             if idx.size:
                 mids.append(0.5 * (points[i][idx] + points[i][idx + 1]))
@@ -383,10 +375,48 @@ def zero_counts(
     reliable[pending] = False
     for i in range(len(regions)):
         # Full winding = 2 * (upper-half change) / (2 pi).
-        winding = float(np.sum(_wrap(np.diff(phases[i])))) / math.pi
+        winding = float(np.sum(_phase_steps(points[i], phases[i], logds[i]))) / math.pi
+        if not math.isfinite(winding):
+            counts[i], reliable[i] = 0, False
+            continue
         counts[i] = int(round(winding))
         reliable[i] &= abs(winding - counts[i]) < 0.05
     return counts, reliable
+
+
+def _phase_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray) -> np.ndarray:
+    """Change of ``arg Delta`` along each step of a sampled path [rad].
+
+    The sampled phases are known modulo 2 pi; the trapezoidal integral of
+    ``Im(Delta'/Delta dS)`` predicts each step, and the step taken is the
+    one congruent to the sampled change that is nearest to the prediction.
+    """
+    predicted = np.imag(0.5 * (logds[1:] + logds[:-1]) * np.diff(points))
+    predicted = np.where(np.isfinite(predicted), predicted, 0.0)
+    return predicted + _wrap(np.diff(phases) - predicted)
+
+
+def _unresolved_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray, max_step: float) -> np.ndarray:
+    """Steps of a sampled path whose change of phase is not settled (to subdivide).
+
+    A step is settled when the log-derivative ``L = Delta'/Delta`` changes
+    little along it, ``|L(b) - L(a)| |b - a| <= max_step / 2``, and the sampled
+    change of phase agrees with the trapezoidal prediction to within
+    ``0.4 max_step``.  Far from zeros ``L`` is smooth (the many zeros outside
+    the region only make the phase turn steadily), so long steps are fine
+    there; a zero within about a step of the segment makes ``L`` change by
+    about ``1/distance`` between its ends, and the step is halved until the
+    zero is resolved.  The change of phase per step is kept below
+    ``3 max_step`` as a bound on what the prediction is trusted for.
+    """
+    h = np.diff(points)
+    predicted = np.imag(0.5 * (logds[1:] + logds[:-1]) * h)
+    mismatch = _wrap(np.diff(phases) - predicted)
+    bad = np.abs(mismatch) > 0.4 * max_step
+    bad |= np.abs(np.diff(logds)) * np.abs(h) > 0.5 * max_step
+    bad |= np.abs(predicted) > 3.0 * max_step
+    bad |= ~np.isfinite(mismatch) | ~np.isfinite(predicted)
+    return bad
 
 
 def _evaluate_groups(system: TransferSystem, points: list[np.ndarray], groups: list[int]):
@@ -508,7 +538,8 @@ def _newton_batch(
         near_axis = np.abs(new.imag) <= REAL_TOLERANCE * sa
         new[near_axis] = new[near_axis].real
         x[idx] = new
-        done = ~bad & (np.abs(step) <= np.maximum(STEP_TOLERANCE * sa, 1e-14 * np.abs(xa)))
+        tolerance = np.maximum(STEP_TOLERANCE * sa, 1e-14 * np.abs(xa))
+        done = ~bad & (np.abs(step) <= tolerance)
         # Ill-conditioned roots (e.g. very stiff supports): the determinant is known
         # only to some digits near the root and the steps stop shrinking well above
         # the tolerance.  A small step that is no longer much smaller than the one
@@ -872,6 +903,34 @@ def _seeds_for(anchor: RootSet, before: RootSet | None, speeds: list[float]) -> 
     return out
 
 
+#: Complex roots this close to the real axis, and real roots this close to
+#: each other (relative to the region size), may be about to turn into a pair
+#: of real roots or a complex pair: see :func:`_axis_event_seeds`.
+AXIS_EVENT_DISTANCE = 0.02
+
+
+def _axis_event_seeds(seeds: np.ndarray, size: float) -> np.ndarray:
+    """Extra starting points for roots about to meet on, or leave, the real axis.
+
+    Continuation moves each root on its own, but where a complex pair reaches
+    the real axis it becomes two real roots (and two real roots that meet
+    become a complex pair): one starting point cannot find both.  For every
+    complex seed within ``AXIS_EVENT_DISTANCE * size`` of the axis this adds
+    the two real points ``Re +- |Im|``, and for every two neighbouring real
+    seeds that close to each other a complex point between them.  Surplus
+    iterates are abandoned as soon as the zero count at their speed is met.
+    """
+    near = AXIS_EVENT_DISTANCE * size
+    low = seeds[(seeds.imag != 0) & (np.abs(seeds.imag) < near)]
+    extra = [low.real - np.abs(low.imag), low.real + np.abs(low.imag)]
+    real = np.sort(seeds[seeds.imag == 0].real)
+    if real.size > 1:
+        gap = np.diff(real)
+        close = gap < near
+        extra.append(0.5 * (real[1:] + real[:-1])[close] + 0.5j * gap[close])
+    return np.concatenate(extra).astype(complex)
+
+
 def _search_block(
     model: RotorModel,
     speeds: list[float],
@@ -909,10 +968,24 @@ def _search_block(
     if seeds:
         starts = np.concatenate(seeds)
         groups = np.concatenate([np.full(len(s), i) for i, s in enumerate(seeds)])
-        x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions)
+        x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=counts)
         for i in range(p):
             mine = (groups == i) & ok
             found[i] = _merge(found[i], x[mine], regions[i])
+        # Roots that met on (or left) the real axis since the anchor speed:
+        # start from the axis near where continuation expected them.
+        short = [i for i in range(p) if _full_count(found[i], sizes[i]) < counts[i]]
+        known = anchor.values if anchor is not None and guesses is None else np.zeros(0, dtype=complex)
+        events = [_axis_event_seeds(np.concatenate([seeds[i], known]), sizes[i]) for i in short]
+        short = [i for i, e in zip(short, events) if e.size]
+        if short:
+            events = [e for e in events if e.size]
+            starts = np.concatenate(events)
+            groups = np.concatenate([np.full(len(e), i) for e, i in zip(events, short)])
+            missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(p)])
+            x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=missing)
+            for i in short:
+                found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
     for round_index in range(max_rounds):
         short = [i for i in range(p) if _full_count(found[i], sizes[i]) < counts[i]]
         if not short:
