@@ -277,6 +277,9 @@ class ThresholdResult:
     sample_max_real : tuple of float
         Largest real part at each of ``sample_speeds`` [1/s]; a finer curve
         than the grid's for plots.
+    peak_root_set : RootSet or None
+        The certified root set at ``peak_speed`` (scans follow its least
+        stable root to neighbouring parameter values).
     """
 
     sweep: SweepResult
@@ -288,6 +291,7 @@ class ThresholdResult:
     evaluations: int
     sample_speeds: tuple[float, ...] = ()
     sample_max_real: tuple[float, ...] = ()
+    peak_root_set: Any = None
 
     @property
     def peak_real(self) -> float:
@@ -575,6 +579,53 @@ class _RootEvaluator:
                 progress(len(root_sets), len(speeds))
         return tuple(root_sets)
 
+    def root_sets(self, speeds: Sequence[float], guesses: Mapping[float, np.ndarray] | None = None) -> None:
+        """Certified root sets at several speeds in one batched search (results land in the cache).
+
+        Every speed starts from the roots of the nearest speed searched so far,
+        moved to it by :func:`asymrotor_cli.roots.predicted_values`, or from
+        ``guesses[speed]`` (e.g. roots followed there by :class:`_Follower`).
+        The speeds are searched together by
+        :func:`asymrotor_cli.roots.find_roots_series` (one batched transfer
+        chain per block of speeds) and certified each on its own.
+        """
+        from .roots import Root, RootSet, find_roots_series
+
+        missing = sorted({float(s) for s in speeds} - set(self._cache))
+        if not missing:
+            return
+        starts = []
+        for speed in missing:
+            values = None if guesses is None else guesses.get(speed)
+            if values is None and self._cache:
+                values = _moved_values(self._nearest(speed), speed)
+            if values is None and self._seed is not None:
+                values = self._seed.values
+            starts.append(values)
+        regions = [self._region(s, self.top_speed, self.frequency_factor) for s in missing]
+        sets: tuple[Any, ...]
+        if all(v is not None and len(v) for v in starts):
+            seeds = [
+                RootSet(s, tuple(Root(complex(v), 0.0, 0.0, s) for v in values), region, self.method)
+                for s, values, region in zip(missing, starts, regions)
+            ]
+            sets = find_roots_series(self.model, missing, regions=regions, method=self.method, guesses=seeds)
+        else:
+            sets = tuple(self.root_set(s) for s in missing)
+        for result in sets:
+            self.store(result)
+
+    def follower(self, anchor: Any) -> "_Follower":
+        """A :class:`_Follower` of the least stable root of a certified root set of this model."""
+        values = anchor.values
+        index = _least_stable_index(anchor)
+        whirl = np.array([r.whirl_frequency for r in anchor.roots], dtype=float)
+        return _Follower(self.model, self.region, float(anchor.speed), values, whirl, index)
+
+    def region(self, speed: float) -> Any:
+        """The search region at a speed."""
+        return self._region(float(speed), self.top_speed, self.frequency_factor)
+
     def store(self, result: Any) -> None:
         """Cache a root set found elsewhere (e.g. by a batched grid search)."""
         speed = float(result.speed)
@@ -606,6 +657,117 @@ class _RootEvaluator:
             for speed, ws in sorted(self.incomplete.items())
             for w in ws
         )
+
+
+def _moved_values(found: Any, speed: float) -> np.ndarray:
+    """Roots of a nearby speed moved to ``speed`` (starting points)."""
+    from .roots import predicted_values
+
+    return predicted_values(found, speed)
+
+
+def _least_stable_index(found: Any) -> int:
+    """Index in ``found.roots`` of the root with the largest real part."""
+    reals = [r.value.real for r in found.roots]
+    return int(np.argmax(reals))
+
+
+#: Whether threshold location, peak refinement and scan crossings follow the
+#: deciding root by uncertified Newton steps between certified speeds and
+#: certify the speeds finally reported (True), or run a certified root search
+#: at every step of brentq and of the maximisation (False: slower, the
+#: reference the tests compare with).  Either way every reported speed is
+#: certified; a following that fails or disagrees with the certified search
+#: falls back on the certified steps.
+FOLLOW_ROOTS: bool = True
+#: A followed root and a root of a certified set are the same root when they
+#: are this close, relative to the size of the search region.
+FOLLOW_MATCH: float = 1e-8
+
+
+class _FollowFailed(Exception):
+    """A root could not be followed by uncertified Newton steps (the caller falls back)."""
+
+
+class _Follower:
+    """One root followed over speed by deflated Newton steps, without certification.
+
+    Every root of a certified set is iterated together with the followed one
+    (:func:`asymrotor_cli.roots.polish_roots` deflates each iterate by the
+    others, so the followed iterate cannot settle on a neighbour), starting
+    from the roots at the nearest speed followed so far, each complex root
+    moved as if its fixed-frame whirl frequency stayed the same.  The
+    followed iterate must converge and stay nearer to its own starting point
+    than to any other; otherwise :class:`_FollowFailed` is raised.
+
+    Nothing here is certified: values only guide brentq and the peak
+    maximisation, and every speed reported is searched afterwards by the
+    certified search, which must agree (see :func:`_locate_and_refine`).
+    """
+
+    def __init__(
+        self,
+        model: RotorModel,
+        region: Callable[[float], Any],
+        speed: float,
+        values: np.ndarray,
+        whirl: np.ndarray,
+        index: int,
+        converged: bool = True,
+    ) -> None:
+        self.model = model
+        self.region = region
+        self.index = int(index)
+        values = np.asarray(values, dtype=complex)
+        # a complex root keeps its fixed-frame whirl omega_f, so Im S = |omega_f - speed|
+        # moves by -1 (omega_f above the speed) or +1 per unit of speed; a real root stays
+        self.slopes = np.where(values.imag == 0.0, 0.0, np.where(whirl > speed, -1.0, 1.0))
+        self.points: dict[float, np.ndarray] = {}
+        self.points[float(speed)] = values if converged else self._polish(float(speed), values)
+
+    def values_at(self, speed: float) -> np.ndarray:
+        """Every followed root at a speed [1/s] (the followed one at :attr:`index`)."""
+        speed = float(speed)
+        known = self.points.get(speed)
+        if known is not None:
+            return known
+        near = min(self.points, key=lambda s: (abs(s - speed), s))
+        starts = self.points[near] + 1j * self.slopes * (speed - near)
+        starts = np.where(starts.imag < 0, starts.conj(), starts)
+        found = self._polish(speed, starts)
+        self.points[speed] = found
+        return found
+
+    def value(self, speed: float) -> complex:
+        """The followed root at a speed [1/s]."""
+        return complex(self.values_at(speed)[self.index])
+
+    def real(self, speed: float) -> float:
+        """Real part of the followed root at a speed [1/s]."""
+        return self.value(speed).real
+
+    def _polish(self, speed: float, starts: np.ndarray) -> np.ndarray:
+        from . import roots
+
+        found, converged = roots.polish_roots(self.model, speed, starts, region=self.region(speed))
+        j = self.index
+        if not (converged[j] and np.isfinite(found[j])):
+            raise _FollowFailed(f"no convergence at {speed * RPM_PER_RAD_S:.6g} rpm")
+        others = np.delete(starts, j)
+        gap = float(np.min(np.abs(others - starts[j]))) if others.size else math.inf
+        if abs(found[j] - starts[j]) > 0.5 * gap:
+            raise _FollowFailed(f"the followed root jumped at {speed * RPM_PER_RAD_S:.6g} rpm")
+        return found
+
+
+def _matches(found: Any, value: complex) -> bool:
+    """Whether a certified, complete root set has ``value`` as its least stable root."""
+    if found is None or not found.complete or not found.roots:
+        return False
+    close = FOLLOW_MATCH * found.region.size
+    values = found.values
+    nearest = int(np.argmin(np.abs(values - value)))
+    return bool(abs(values[nearest] - value) <= close and found.max_real - values[nearest].real <= close)
 
 
 # --------------------------------------------------------------------------
@@ -815,11 +977,14 @@ def _probe_criticals(evaluator: _RootEvaluator, swept: SweepResult) -> None:
             probes.append(estimate)
     known = np.array(swept.speeds)
     spacing = float(np.min(np.diff(known))) if known.size > 1 else 1.0
+    chosen = []
     for speed in sorted(probes):
         # skip grid speeds and probes already taken (overlapping intervals)
         if np.min(np.abs(known - speed)) > 1e-3 * spacing:
-            evaluator.root_set(float(speed))
+            chosen.append(float(speed))
             known = np.append(known, speed)
+    # one batched certified search, each probe starting from its nearest grid speed
+    evaluator.root_sets(chosen)
 
 
 def _analyse(
@@ -829,11 +994,150 @@ def _analyse(
     swept = _sweep_result(evaluator, grid, evaluator.grid_root_sets(grid, progress))
     _probe_criticals(evaluator, swept)
     speeds, margins = evaluator.samples()
+    if FOLLOW_ROOTS and evaluator.method == "tmm":
+        return (swept, *_locate_and_refine(evaluator, speeds, margins, locate))
     if locate:
         ranges = _located_ranges(evaluator, speeds, margins)
     else:
         ranges = _interpolated_ranges(speeds, margins)
     return swept, ranges, _refined_peak(evaluator)
+
+
+def _locate_and_refine(
+    evaluator: _RootEvaluator, speeds: np.ndarray, margins: np.ndarray, locate: bool
+) -> tuple[tuple[SpeedRange, ...], float]:
+    """Range ends and peak as :func:`_located_ranges` and :func:`_refined_peak` find them, cheaper.
+
+    Between the certified speeds searched so far, the root that decides (the
+    least stable root at the unstable end of a bracket, or at the best
+    speed) is followed by uncertified Newton steps (:class:`_Follower`):
+    brentq and the bounded maximisation run on its real part.  Then the
+    speeds to be reported are searched with the certified search, all in one
+    batch: for a range end, the first unstable speed found and a speed at most
+    :data:`SPEED_XTOL` outside it, which must be unstable and stable
+    respectively, with the followed root the least stable root at the
+    unstable one; for the peak, the refined speed, where the followed root
+    must be the least stable root.  Whatever fails that (or cannot be
+    followed) is located again with a certified search at every step, as
+    :func:`_located_ranges` and :func:`_refined_peak` do.
+    """
+    last = len(speeds) - 1
+    runs = _unstable_runs(margins)
+    brackets: list[tuple[float, float]] = []
+    if locate:
+        for first, end in runs:
+            if first > 0:
+                brackets.append((float(speeds[first - 1]), float(speeds[first])))
+            if end < last:
+                brackets.append((float(speeds[end]), float(speeds[end + 1])))
+    plans: dict[tuple[float, float], tuple[float, float, _Follower] | None] = {}
+    for a, b in brackets:
+        try:
+            plans[(a, b)] = _followed_crossing(evaluator, a, b)
+        except _FollowFailed:
+            plans[(a, b)] = None
+    try:
+        peak_plan: tuple[float, float | None, _Follower | None] | None = _followed_peak(evaluator, speeds, margins)
+    except _FollowFailed:
+        peak_plan = None
+    guesses: dict[float, np.ndarray] = {}
+    for plan in plans.values():
+        if plan is not None:
+            inside, outside, follower = plan
+            guesses[inside] = follower.values_at(inside)
+            guesses[outside] = follower.values_at(outside)
+    if peak_plan is not None and peak_plan[1] is not None:
+        guesses[peak_plan[1]] = peak_plan[2].values_at(peak_plan[1])  # type: ignore[union-attr]
+    evaluator.root_sets(list(guesses), guesses)
+
+    located: dict[tuple[float, float], float] = {}
+    for (a, b), plan in plans.items():
+        if plan is not None and _certified_crossing(evaluator, *plan):
+            located[(a, b)] = plan[0]
+        else:
+            located[(a, b)] = _crossing(evaluator, a, b)
+    if locate:
+        ranges = []
+        for first, end in runs:
+            start = speeds[0] if first == 0 else located[(float(speeds[first - 1]), float(speeds[first]))]
+            stop = speeds[last] if end == last else located[(float(speeds[end]), float(speeds[end + 1]))]
+            ranges.append(SpeedRange(float(start), float(stop), first > 0, end < last))
+        found_ranges = tuple(ranges)
+    else:
+        found_ranges = _interpolated_ranges(speeds, margins)
+
+    if peak_plan is None:
+        return found_ranges, _refined_peak(evaluator)
+    best, refined, follower = peak_plan
+    if refined is None:
+        return found_ranges, best
+    if not _matches(evaluator.root_set(refined), follower.value(refined)):  # type: ignore[union-attr]
+        return found_ranges, _refined_peak(evaluator)
+    return found_ranges, (refined if evaluator.margin(refined) >= evaluator.margin(best) else best)
+
+
+def _followed_crossing(evaluator: _RootEvaluator, a: float, b: float) -> tuple[float, float, _Follower]:
+    """Where the least stable root at the unstable end of [a, b] crosses the tolerance.
+
+    Returns ``(inside, outside, follower)``: two speeds at most
+    :data:`SPEED_XTOL` apart, around the crossing of the followed root
+    (located by brentq to a quarter of that), the first unstable and the
+    last stable by the followed root, not yet certified.
+    """
+    unstable, stable = (b, a) if evaluator.margin(b) > 0 else (a, b)
+    follower = evaluator.follower(evaluator.root_set(unstable))
+    tolerance = evaluator.real_tolerance
+
+    def margin(speed: float) -> float:
+        if speed == stable or speed == unstable:
+            return evaluator.margin(speed)  # the certified bracket ends
+        return follower.real(speed) - tolerance
+
+    middle = float(brentq(margin, a, b, xtol=0.25 * SPEED_XTOL))
+    towards = 1.0 if unstable > stable else -1.0
+    inside = float(np.clip(middle + 0.5 * towards * SPEED_XTOL, a, b))
+    outside = float(np.clip(middle - 0.5 * towards * SPEED_XTOL, a, b))
+    if not (margin(inside) > 0 and margin(outside) <= 0):
+        raise _FollowFailed("the followed root does not change sign around the located speed")
+    return inside, outside, follower
+
+
+def _certified_crossing(evaluator: _RootEvaluator, inside: float, outside: float, follower: _Follower) -> bool:
+    """Whether the certified searches confirm a followed range end (see :func:`_locate_and_refine`)."""
+    found_inside, found_outside = evaluator.root_set(inside), evaluator.root_set(outside)
+    return (
+        found_outside.complete
+        and evaluator.margin(inside) > 0
+        and evaluator.margin(outside) <= 0
+        and _matches(found_inside, follower.value(inside))
+    )
+
+
+def _followed_peak(
+    evaluator: _RootEvaluator, speeds: np.ndarray, margins: np.ndarray
+) -> tuple[float, float | None, _Follower | None]:
+    """The bracket of :func:`_refined_peak`, maximised on the followed least stable root.
+
+    Returns ``(best sample, refined speed or None, follower)``; None when
+    :func:`_refined_peak` would not refine either.
+    """
+    k = int(np.argmax(margins))
+    best = float(speeds[k])
+    gap = 10.0 * SPEED_XTOL
+    below = speeds[speeds < best - gap]
+    above = speeds[speeds > best + gap]
+    lo = below[-1] if below.size else speeds[0]
+    hi = above[0] if above.size else speeds[-1]
+    if margins[k] <= -1e300 or hi <= lo:
+        return best, None, None
+    follower = evaluator.follower(evaluator.root_set(best))
+    found = minimize_scalar(
+        lambda s: -follower.real(s),
+        bounds=(float(lo), float(hi)),
+        method="bounded",
+        options={"xatol": SPEED_XTOL},
+    )
+    return best, float(found.x), follower
 
 
 # --------------------------------------------------------------------------
@@ -960,7 +1264,7 @@ def _threshold_from(
     evaluator: _RootEvaluator, grid: np.ndarray, progress: ProgressCallback | None, locate: bool
 ) -> ThresholdResult:
     swept, ranges, peak_speed = _analyse(evaluator, grid, progress, locate)
-    peak_root = evaluator.root_set(peak_speed).least_stable
+    peak_set = evaluator.root_set(peak_speed)
     samples = evaluator.samples()[0]
     notes = list(evaluator.warnings())
     if ranges and not ranges[0].start_located:
@@ -976,12 +1280,13 @@ def _threshold_from(
         sweep=swept,
         unstable_ranges=ranges,
         peak_speed=peak_speed,
-        peak_root=peak_root,
+        peak_root=peak_set.least_stable,
         complete=not evaluator.incomplete,
         warnings=tuple(notes),
         evaluations=evaluator.evaluations,
         sample_speeds=tuple(float(v) for v in samples),
         sample_max_real=tuple(float(evaluator.root_set(v).max_real) for v in samples),
+        peak_root_set=peak_set,
     )
 
 

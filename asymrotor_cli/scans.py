@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
+from . import analyses
 from .analyses import (
     ProgressCallback,
     ThresholdResult,
@@ -352,8 +353,128 @@ class _Crossings:
         found = []
         for k in range(len(values) - 1):
             if (margins[k] > 0) != (margins[k + 1] > 0):
-                found.append(float(brentq(self.margin, float(values[k]), float(values[k + 1]), xtol=tolerance)))
+                a, b = float(values[k]), float(values[k + 1])
+                located = None
+                if analyses.FOLLOW_ROOTS and self.options.method == "tmm":
+                    try:
+                        located = self._followed(a, b, tolerance)
+                    except analyses._FollowFailed:
+                        located = None
+                if located is None:
+                    located = float(brentq(self.margin, a, b, xtol=tolerance))
+                found.append(located)
         return tuple(found)
+
+    def _result_at(self, value: float) -> ThresholdResult:
+        return self.results[self.values.index(value)]
+
+    def _followed(self, a: float, b: float, tolerance: float) -> float | None:
+        """The crossing between curve values a and b, with the peak root followed instead of re-analysed.
+
+        The peak real part at a parameter value is taken as the maximum over
+        speed of the least stable root at the peak of the nearer curve value,
+        followed to the new model and over speed by uncertified Newton steps
+        (:class:`asymrotor_cli.analyses._Follower`), in a speed window between
+        the two curve values' peak speeds.  It must reproduce the certified
+        peaks of both curve values; brentq over the parameter then runs on it
+        (to a quarter of ``tolerance``).  The value reported is certified:
+        the stable side of the crossing, at most ``tolerance`` away, gets a
+        full certified analysis, which must be complete, stable and agree with
+        the followed peak, and on the unstable side the followed root must be
+        unstable.  None (or :class:`~asymrotor_cli.analyses._FollowFailed`)
+        when any of this does not hold: the caller then locates the crossing
+        with a full analysis at every step.
+        """
+        ends = (self._result_at(a), self._result_at(b))
+        if not all(r.complete and r.peak_root is not None and r.peak_root_set is not None for r in ends):
+            return None
+        grid = np.asarray(self.options.grid)
+        spacing = float(np.min(np.diff(grid)))
+        speeds = (ends[0].peak_speed, ends[1].peak_speed)
+        if abs(speeds[1] - speeds[0]) > 2.0 * spacing:
+            return None  # the peaks of different modes: nothing to follow
+        half_width = 0.5 * abs(speeds[1] - speeds[0]) + 0.05 * spacing
+        tolerance_real = self.options.real_tolerance
+        peaks: dict[float, tuple[float, float]] = {}
+
+        def peak(value: float) -> float:
+            if value not in peaks:
+                anchor = ends[0] if abs(value - a) <= abs(value - b) else ends[1]
+                fraction = (value - a) / (b - a)
+                centre = speeds[0] + fraction * (speeds[1] - speeds[0])
+                same_model = value == (a if anchor is ends[0] else b)
+                peaks[value] = _peak_followed_to(
+                    self.builder(value), self.options, anchor, same_model,
+                    max(centre - half_width, float(grid[0])), min(centre + half_width, float(grid[-1])),
+                )
+            return peaks[value][0] - tolerance_real
+
+        for value, result in zip((a, b), ends):
+            if abs(peak(value) + tolerance_real - result.peak_real) > _PEAK_AGREEMENT * max(1.0, abs(result.peak_real)):
+                return None
+            if (peak(value) > 0) != (result.peak_real - tolerance_real > 0):
+                return None
+        middle = float(brentq(peak, a, b, xtol=0.25 * tolerance))
+        towards = math.copysign(1.0, (b - a) if peak(b) > 0 else (a - b))  # to the unstable side
+        low, high = min(a, b), max(a, b)
+        inside = float(np.clip(middle + 0.5 * towards * tolerance, low, high))
+        outside = float(np.clip(middle - 0.5 * towards * tolerance, low, high))
+        if not (peak(inside) > 0 and peak(outside) <= 0):
+            return None
+        if outside not in (a, b):
+            nearest = ends[0] if abs(outside - a) <= abs(outside - b) else ends[1]
+            result = self.options.analyse(self.builder(outside), locate=False, start_roots=nearest.sweep.root_sets[0])
+            self.values.append(outside)
+            self.results.append(result)
+            agree = _PEAK_AGREEMENT * max(1.0, abs(result.peak_real))
+            if not (
+                result.complete
+                and result.peak_real - tolerance_real <= 0
+                and abs(result.peak_real - (peak(outside) + tolerance_real)) <= agree
+            ):
+                return None
+        return middle
+
+
+#: Largest difference between a followed and a certified peak real part, relative
+#: to the peak (at least 1 1/s), for the two to count as the same peak.
+_PEAK_AGREEMENT = 1e-6
+
+
+def _peak_followed_to(
+    model: RotorModel, options: _Options, anchor: ThresholdResult, same_model: bool, low: float, high: float
+) -> tuple[float, float]:
+    """``(peak real part, speed)`` of the anchor's peak root followed to ``model``, over [low, high].
+
+    The roots of the anchor's certified peak set are polished on ``model`` at
+    the anchor's peak speed (unless ``same_model``), then the least stable
+    one is followed over speed and its real part maximised by bounded
+    scalar maximisation to :data:`~asymrotor_cli.analyses.SPEED_XTOL`.  A
+    maximum at an edge of the window that is not an end of the speed grid
+    raises :class:`~asymrotor_cli.analyses._FollowFailed` (the peak may lie
+    outside).  Nothing is certified.
+    """
+    from scipy.optimize import minimize_scalar
+
+    if not low < high:
+        raise analyses._FollowFailed("empty speed window")
+    found = anchor.peak_root_set
+    evaluator = analyses._RootEvaluator(
+        model, float(options.grid[-1]), options.method, options.frequency_factor, options.real_tolerance
+    )
+    whirl = np.array([r.whirl_frequency for r in found.roots], dtype=float)
+    follower = analyses._Follower(
+        model, evaluator.region, float(found.speed), found.values, whirl,
+        analyses._least_stable_index(found), converged=same_model,
+    )
+    best = minimize_scalar(
+        lambda s: -follower.real(s), bounds=(low, high), method="bounded", options={"xatol": analyses.SPEED_XTOL}
+    )
+    speed = float(best.x)
+    edge = 3.0 * analyses.SPEED_XTOL
+    if (speed - low < edge and low > options.grid[0]) or (high - speed < edge and high < options.grid[-1]):
+        raise analyses._FollowFailed("the followed peak lies at the edge of its speed window")
+    return follower.real(speed), speed
 
 
 def _margins(results: Sequence[ThresholdResult], tolerance: float) -> list[float]:
