@@ -598,7 +598,7 @@ class _RootEvaluator:
         for speed in missing:
             values = None if guesses is None else guesses.get(speed)
             if values is None and self._cache:
-                values = _moved_values(self._nearest(speed), speed)
+                values = self._interpolated(speed)
             if values is None and self._seed is not None:
                 values = self._seed.values
             starts.append(values)
@@ -644,6 +644,35 @@ class _RootEvaluator:
         """Every speed searched so far, sorted [rad/s], and its margin [1/s]."""
         speeds = np.array(sorted(self._cache))
         return speeds, np.array([self.margin(s) for s in speeds])
+
+    def _interpolated(self, speed: float) -> np.ndarray:
+        """Starting points at a speed from the cached root sets on either side of it.
+
+        Each root of the nearer set is interpolated linearly in speed to its
+        match in the set on the other side (the root nearest to where
+        :func:`asymrotor_cli.roots.predicted_values` puts it, of the same kind,
+        real or complex, and close); roots without a match are moved by
+        :func:`~asymrotor_cli.roots.predicted_values` alone.
+        """
+        nearest = self._nearest(speed)
+        moved = _moved_values(nearest, speed)
+        lower = [s for s in self._cache if s < speed]
+        upper = [s for s in self._cache if s > speed]
+        if not (lower and upper) or not len(nearest.roots):
+            return moved
+        other = self._cache[min(upper)] if nearest.speed < speed else self._cache[max(lower)]
+        if not len(other.roots):
+            return moved
+        there = other.values
+        close = 0.02 * nearest.region.size
+        fraction = (speed - nearest.speed) / (other.speed - nearest.speed)
+        for j, target in enumerate(_moved_values(nearest, other.speed)):
+            gaps = np.abs(there - target)
+            k = int(np.argmin(gaps))
+            if gaps[k] < close and (there[k].imag == 0) == (nearest.values[j].imag == 0):
+                value = nearest.values[j] + fraction * (there[k] - nearest.values[j])
+                moved[j] = complex(value.real, abs(value.imag))
+        return moved
 
     def _nearest(self, speed: float) -> Any:
         if not self._cache:
