@@ -51,6 +51,9 @@ _I2 = np.eye(2)
 QR_STRIDE = 24
 #: Stations per block when building batched station matrices (bounds memory).
 STATION_BLOCK = 64
+#: Trial values carried through the chain together (the state of 256 trial
+#: values, 256 KiB, stays in cache).
+TRIAL_CHUNK = 256
 
 
 def field_matrix(length: float, compliance: np.ndarray, shear_compliance: float) -> np.ndarray:
@@ -180,15 +183,18 @@ _BASIS = _CIRCULAR_8[_ROW_ORDER]
 
 
 class TransferSystem:
-    """The transfer chain of one rotor at one running speed.
+    """The transfer chain of one rotor at one or several running speeds.
 
     Build it with :func:`transfer_system`; evaluate the boundary determinant
     for many trial S at once with :meth:`evaluate`.
 
     Internally the state is held in circular components (``_CIRCULAR``) and
-    laid out as (8 rows, K trial values, 8 columns), so that every field is a
-    single matrix product over all trial values and columns at once and every
-    station a diagonal update.
+    laid out as (8 rows, 8 columns, K trial values): the four propagated
+    columns ``Z`` and their S-derivatives ``dZ``.  Every field is then one
+    matrix product over all columns and trial values at once (a real one when
+    the field matrices are real in circular components, i.e. when no section
+    has principal axes turned against the rotor-fixed axes), and every
+    station a diagonal update over contiguous memory.
 
     Parameters
     ----------
@@ -206,18 +212,21 @@ class TransferSystem:
         self.speeds = np.asarray(speeds, dtype=float).reshape(-1)
         self.station_count = polynomials.shape[1]
         # fields in internal components: B F B^H
-        self._fields_internal = _BASIS @ self.fields @ _BASIS.conj().T
+        fields_internal = _BASIS @ self.fields @ _BASIS.conj().T
+        self._real_fields = not np.any(fields_internal.imag)
+        self._fields_internal = np.ascontiguousarray(fields_internal.real if self._real_fields else fields_internal)
         # circular gains alpha +- i beta.  Row gains at a station, in the order
-        # (V+, V-, M+, M-): (-gamma_t+, -gamma_t-, gamma_r+, gamma_r-);
-        # shape (P, N, 4, 3) over S^0, S^1, S^2.
+        # (V+, V-, M+, M-): (-gamma_t+, -gamma_t-, gamma_r+, gamma_r-), as
+        # coefficients of S^0, S^1, S^2; laid out (3, N, 4, P).
         at, bt, ar, br = (polynomials[:, :, j] for j in range(4))
-        self._gains = np.stack([-(at + 1j * bt), -(at - 1j * bt), ar + 1j * br, ar - 1j * br], axis=2)
+        gains = np.stack([-(at + 1j * bt), -(at - 1j * bt), ar + 1j * br, ar - 1j * br], axis=2)
+        self._coefficients = np.ascontiguousarray(gains.transpose(3, 1, 2, 0))
         # A lone station without rotary inertia or angular support has free
         # slopes that nothing resists: Delta vanishes identically.  Its slopes
         # are indeterminate and drop out (as in the dense formulation); the
         # determinant is then that of the translational block alone.
         self._dofs = 4
-        if self.station_count == 1 and not np.any(self._gains[:, :, 2:4]):
+        if self.station_count == 1 and not np.any(self._coefficients[:, :, 2:4]):
             self._dofs = 2
 
     @property
@@ -228,35 +237,66 @@ class TransferSystem:
     def _station_gains(
         self, s: np.ndarray, start: int, stop: int, group: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Diagonal station gains and their S-derivatives, shape (n, 4, K, 1).
+        """Diagonal station gains and their S-derivatives, shape (n, 4, 1, K).
 
         ``group[k]`` is the index of the running speed of trial value k.
         """
-        if group is None:
-            g = self._gains[0, start:stop]  # (n, 4, 3)
-            c0, c1, c2 = g[:, :, 0, None], g[:, :, 1, None], g[:, :, 2, None]
+        if group is None or self._coefficients.shape[3] == 1:
+            c = self._coefficients[:, start:stop, :, 0:1]  # (3, n, 4, 1)
         else:
-            g = np.moveaxis(self._gains[group, start:stop], 0, 2)  # (n, 4, K, 3)
-            c0, c1, c2 = g[..., 0], g[..., 1], g[..., 2]
-        value = c0 + s * (c1 + s * c2)
-        deriv = c1 + 2.0 * s * c2
-        return value[..., None], deriv[..., None]
+            c = self._coefficients[:, start:stop, :, group]  # (3, n, 4, K)
+        value = c[0] + s * (c[1] + s * c[2])
+        deriv = c[1] + 2.0 * s * c[2]
+        return value[:, :, None, :], deriv[:, :, None, :]
 
-    def _initial_state(self, k: int) -> np.ndarray:
-        """[Z | dZ] at the free left end: unit displacements and slopes, M = V = 0."""
-        state = np.zeros((8, k, 8), dtype=complex)
-        state[0:4, :, 0:4] = np.eye(4)[:, None, :]
-        return state
+    def _propagate(
+        self, s: np.ndarray, group: np.ndarray | None, record: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[int, np.ndarray]]:
+        """Carry ``[Z | dZ]`` from the free left end to the free right end.
 
-    def _station(self, state: np.ndarray, gain: np.ndarray, dgain: np.ndarray) -> None:
-        """Apply a station in place: (V, M) += gain * (u, w); likewise the derivatives."""
-        top = state[0:4]
-        state[4:8] += gain * top
-        state[4:8, :, 4:8] += dgain * top[:, :, 0:4]
-
-    def _field(self, state: np.ndarray, n: int) -> np.ndarray:
-        """Apply field n (one matrix product for all trial values and columns)."""
-        return (self._fields_internal[n] @ state.reshape(8, -1)).reshape(state.shape)
+        Returns the final state (8, 8, K), the accumulated log of the
+        normalisation factors (K,), and with ``record`` the displacements and
+        slopes ``Z[0:4, 0:4]`` before each station, shape (N, 4, 4, K), and
+        the triangular normalisation factors by station, each (4, 4, K).
+        """
+        k = s.shape[0]
+        buffers = (np.zeros((8, 8, k), dtype=complex), np.empty((8, 8, k), dtype=complex))
+        for j in range(4):
+            buffers[0][j, j, :] = 1.0  # unit displacements and slopes, M = V = 0
+        flat = (
+            (lambda b: b.view(float).reshape(8, -1)) if self._real_fields else (lambda b: b.reshape(8, -1))
+        )
+        views = [(b[0:4], b[4:8], b[0:4, 0:4], b[4:8, 4:8], flat(b)) for b in buffers]
+        product = np.empty((4, 8, k), dtype=complex)
+        dproduct = np.empty((4, 4, k), dtype=complex)
+        log_scale = np.zeros(k, dtype=complex)
+        before = np.empty((self.station_count, 4, 4, k), dtype=complex) if record else None
+        factors: dict[int, np.ndarray] = {}
+        fields = self._fields_internal
+        last = self.station_count - 1
+        current = 0
+        multiply, add, matmul = np.multiply, np.add, np.matmul
+        for start in range(0, self.station_count, STATION_BLOCK):
+            stop = min(start + STATION_BLOCK, self.station_count)
+            gains, dgains = self._station_gains(s, start, stop, group)
+            for n in range(start, stop):
+                top, bottom, top_z, bottom_dz, _ = views[current]
+                if record:
+                    before[n] = top_z
+                # (V, M) += gain (u, w) for Z and dZ; dZ also gets dgain (u, w) of Z
+                multiply(gains[n - start], top, out=product)
+                add(bottom, product, out=bottom)
+                multiply(dgains[n - start], top_z, out=dproduct)
+                add(bottom_dz, dproduct, out=bottom_dz)
+                if n < last:
+                    matmul(fields[n], views[current][4], out=views[1 - current][4])
+                    current = 1 - current
+                    if (n + 1) % QR_STRIDE == 0:
+                        r = _orthonormalise(buffers[current])
+                        log_scale += np.sum(np.log(np.einsum("jjk->jk", r)), axis=0)
+                        if record:
+                            factors[n] = r
+        return buffers[current], log_scale, before, factors
 
     def evaluate(self, s: np.ndarray | complex, group: np.ndarray | None = None) -> DeterminantValues:
         """Boundary determinant and its log-derivative at trial eigenvalues.
@@ -276,23 +316,17 @@ class TransferSystem:
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
         group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
         k = s.shape[0]
-        state = self._initial_state(k)
-        log_scale = np.zeros(k, dtype=complex)
-        last = self.station_count - 1
-        for start in range(0, self.station_count, STATION_BLOCK):
-            stop = min(start + STATION_BLOCK, self.station_count)
-            gains, dgains = self._station_gains(s, start, stop, group)
-            for n in range(start, stop):
-                self._station(state, gains[n - start], dgains[n - start])
-                if n < last:
-                    state = self._field(state, n)
-                    if (n + 1) % QR_STRIDE == 0:
-                        state, log_scale = _normalise(state, log_scale)
         d = self._dofs
-        boundary = np.moveaxis(state[4 : 4 + d, :, 0:d], 1, 0)
-        dboundary = np.moveaxis(state[4 : 4 + d, :, 4 : 4 + d], 1, 0)
-        det_scaled = np.linalg.det(boundary)
-        log_derivative = _log_derivative(boundary, dboundary)
+        det_scaled = np.empty(k, dtype=complex)
+        log_scale = np.empty(k, dtype=complex)
+        log_derivative = np.empty(k, dtype=complex)
+        for first in range(0, k, TRIAL_CHUNK):
+            part = slice(first, min(first + TRIAL_CHUNK, k))
+            state, log_scale[part], _, _ = self._propagate(s[part], None if group is None else group[part])
+            boundary = np.moveaxis(state[4 : 4 + d, 0:d], 2, 0)
+            dboundary = np.moveaxis(state[4 : 4 + d, 4 : 4 + d], 2, 0)
+            det_scaled[part] = np.linalg.det(boundary)
+            log_derivative[part] = _log_derivative(boundary, dboundary)
         return DeterminantValues(s, det_scaled, log_scale, log_derivative)
 
     def boundary_matrix(self, s: complex) -> tuple[np.ndarray, np.ndarray]:
@@ -301,13 +335,18 @@ class TransferSystem:
         Only for checks on short chains: without normalisation it may overflow.
         """
         s_arr = np.array([s], dtype=complex)
-        state = self._initial_state(1)
+        state = np.zeros((8, 8), dtype=complex)
+        state[0:4, 0:4] = np.eye(4)
         gains, dgains = self._station_gains(s_arr, 0, self.station_count, None)
+        fields = self._fields_internal
         for n in range(self.station_count):
-            self._station(state, gains[n], dgains[n])
+            g, dg = gains[n][:, :, 0], dgains[n][:, :, 0]  # (4, 1)
+            top = state[0:4].copy()
+            state[4:8] += g * top
+            state[4:8, 4:8] += dg * top[:, 0:4]
             if n < self.station_count - 1:
-                state = self._field(state, n)
-        final = _BASIS.conj().T @ state[:, 0, :]  # back to physical rows
+                state = fields[n] @ state
+        final = _BASIS.conj().T @ state  # back to physical rows
         start = _BASIS.conj().T[0:4, 0:4]  # initial columns in physical components
         # T maps physical initial (u, w) to physical final (M, V): undo the basis of the columns
         return final[4:8, 0:4] @ np.linalg.inv(start), final[4:8, 4:8] @ np.linalg.inv(start)
@@ -332,32 +371,20 @@ class TransferSystem:
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
         group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
         k = s.shape[0]
-        state = self._initial_state(k)
-        before = np.empty((self.station_count, 4, k, 4), dtype=complex)
-        factors: dict[int, np.ndarray] = {}
-        last = self.station_count - 1
-        for start in range(0, self.station_count, STATION_BLOCK):
-            stop = min(start + STATION_BLOCK, self.station_count)
-            gains, dgains = self._station_gains(s, start, stop, group)
-            for n in range(start, stop):
-                before[n] = state[0:4, :, 0:4]
-                self._station(state, gains[n - start], dgains[n - start])
-                if n < last:
-                    state = self._field(state, n)
-                    if (n + 1) % QR_STRIDE == 0:
-                        state, _, factors[n] = _normalise(state, np.zeros(k, dtype=complex), True)
+        state, _, before, factors = self._propagate(s, group, record=True)
         d = self._dofs
-        boundary = np.moveaxis(state[4 : 4 + d, :, 0:d], 1, 0)
+        boundary = np.moveaxis(state[4 : 4 + d, 0:d], 2, 0)
         _, _, vh = np.linalg.svd(boundary)
         c = np.zeros((k, 4), dtype=complex)
         c[:, 0:d] = vh[:, -1, :].conj()  # null vectors (free slopes set to zero)
         circular = np.empty((k, self.station_count, 4), dtype=complex)
         # Z_after R = Z_before (propagated)  =>  c_before = R^-1 c_after
-        for n in range(last, -1, -1):
+        for n in range(self.station_count - 1, -1, -1):
             if n in factors:
-                c = np.linalg.solve(factors[n], c[:, :, None])[:, :, 0]
+                r = np.moveaxis(factors[n], 2, 0)  # (K, 4, 4)
+                c = np.linalg.solve(r, c[:, :, None])[:, :, 0]
                 c = c / np.max(np.abs(c), axis=1, keepdims=True)
-            circular[:, n, :] = np.einsum("ikj,kj->ki", before[n], c)
+            circular[:, n, :] = np.einsum("ijk,kj->ki", before[n], c)
         shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
         largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
         fallback = np.max(np.abs(shapes), axis=(1, 2))
@@ -384,26 +411,46 @@ def _log_derivative(boundary: np.ndarray, dboundary: np.ndarray) -> np.ndarray:
         return out
 
 
-def _normalise(state: np.ndarray, log_scale: np.ndarray, return_factor: bool = False):
-    """Re-orthonormalise the propagated columns; carry the factor in log_scale.
+def _orthonormalise(state: np.ndarray) -> np.ndarray:
+    """Re-orthonormalise the propagated columns in place; return the factor R.
 
-    ``[Z | dZ]`` (layout rows, K, columns) is right-multiplied by
+    ``[Z | dZ]`` (layout rows, columns, K) is right-multiplied by
     ``blockdiag(R^-1, R^-1)`` where ``Z = Q R``: ``Z -> Q``, ``dZ -> dZ R^-1``.
-    The determinant of the final boundary matrix is divided by ``det R``,
-    which is added to ``log_scale``.
+    The determinant of the final boundary matrix is divided by ``det R``
+    (real and positive here), whose log the caller accumulates.
+
+    Classical Gram-Schmidt with one full re-orthogonalisation ("twice is
+    enough"), vectorised over the trial values: as accurate as Householder QR
+    for the four columns, and several times faster than a batched LAPACK QR
+    of many 8x4 matrices.
+
+    Returns
+    -------
+    numpy.ndarray
+        Upper triangular R, shape (4, 4, K).
     """
-    z = np.moveaxis(state[:, :, 0:4], 1, 0)  # (K, 8, 4)
-    q, r = np.linalg.qr(z)
-    diag = np.diagonal(r, axis1=1, axis2=2)
-    dz = np.moveaxis(state[:, :, 4:8], 1, 0)
-    dz = np.swapaxes(np.linalg.solve(np.swapaxes(r, 1, 2), np.swapaxes(dz, 1, 2)), 1, 2)
-    new = np.empty_like(state)
-    new[:, :, 0:4] = np.moveaxis(q, 0, 1)
-    new[:, :, 4:8] = np.moveaxis(dz, 0, 1)
-    log_scale = log_scale + np.sum(np.log(diag), axis=1)
-    if return_factor:
-        return new, log_scale, r
-    return new, log_scale
+    k = state.shape[2]
+    q = state[:, 0:4]  # views: (8, 4, K)
+    dz = state[:, 4:8]
+    r = np.zeros((4, 4, k), dtype=complex)
+    with np.errstate(all="ignore"):
+        for j in range(4):
+            v = q[:, j]
+            if j:
+                basis = q[:, :j]
+                for _ in range(2):
+                    c = (basis.conj() * v[:, None]).sum(axis=0)  # (j, K)
+                    v -= (basis * c[None]).sum(axis=1)
+                    r[:j, j] += c
+            norm = np.sqrt((v.real * v.real + v.imag * v.imag).sum(axis=0))
+            r[j, j] = norm
+            v /= norm
+        for j in range(4):
+            w = dz[:, j]
+            if j:
+                w -= (dz[:, :j] * r[None, :j, j]).sum(axis=1)
+            w /= r[j, j]
+    return r
 
 
 @lru_cache(maxsize=16)
