@@ -241,13 +241,22 @@ class TransferSystem:
 
         ``group[k]`` is the index of the running speed of trial value k.
         """
-        if group is None or self._coefficients.shape[3] == 1:
-            c = self._coefficients[:, start:stop, :, 0:1]  # (3, n, 4, 1)
-        else:
-            c = self._coefficients[:, start:stop, :, group]  # (3, n, 4, K)
-        value = c[0] + s * (c[1] + s * c[2])
-        deriv = c[1] + 2.0 * s * c[2]
-        return value[:, :, None, :], deriv[:, :, None, :]
+        coefficients = self._coefficients[:, start:stop]  # (3, n, 4, P)
+        if group is None or coefficients.shape[3] == 1:
+            return _gain_values(coefficients[..., 0:1], s)
+        ends = np.flatnonzero(np.diff(group)) + 1
+        if ends.size >= 16:
+            return _gain_values(coefficients[..., group], s)
+        # trial values come in runs of one speed (as every caller builds them):
+        # evaluate each run's polynomials by broadcasting instead of gathering
+        value = np.empty((stop - start, 4, 1, s.size), dtype=complex)
+        deriv = np.empty_like(value)
+        for first, last in zip(np.r_[0, ends], np.r_[ends, s.size]):
+            p = int(group[first])
+            value[..., first:last], deriv[..., first:last] = _gain_values(
+                coefficients[..., p : p + 1], s[first:last]
+            )
+        return value, deriv
 
     def _propagate(
         self, s: np.ndarray, group: np.ndarray | None, record: bool = False
@@ -394,6 +403,21 @@ class TransferSystem:
     def mode_shape(self, s: complex) -> np.ndarray:
         """Mode shape at one root, shape (N, 4); see :meth:`mode_shapes`."""
         return self.mode_shapes(np.array([s]))[0]
+
+
+def _gain_values(coefficients: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gains ``c0 + c1 S + c2 S^2`` and their S-derivatives, shape (n, 4, 1, K).
+
+    ``coefficients`` has shape (3, n, 4, 1) (one speed) or (3, n, 4, K).
+    """
+    c0, c1, c2 = coefficients
+    value = c2 * s
+    value += c1
+    value *= s
+    value += c0
+    deriv = c2 * (2.0 * s)
+    deriv += c1
+    return value[:, :, None, :], deriv[:, :, None, :]
 
 
 def _log_derivative(boundary: np.ndarray, dboundary: np.ndarray) -> np.ndarray:
