@@ -532,6 +532,8 @@ class _RootEvaluator:
         self._region = SearchRegion.for_speed
         self._cache: dict[float, Any] = {}
         self._seed = seed  # starting points for the first search (e.g. a neighbouring model's roots)
+        #: a neighbouring model's root sets by grid speed: starting points for the grid search
+        self.grid_guesses: dict[float, Any] | None = None
         self.incomplete: dict[float, tuple[str, ...]] = {}
 
     @property
@@ -557,7 +559,9 @@ class _RootEvaluator:
 
         The grid is handed to :func:`asymrotor_cli.roots.find_roots_series` in
         blocks (it batches the speeds of a block into one transfer chain);
-        every result lands in the cache.
+        every result lands in the cache.  With :attr:`grid_guesses` (a
+        neighbouring model's roots at the same speeds, in a scan) each speed
+        starts from those instead of continuation from the speed before.
         """
         from .roots import find_roots_series
 
@@ -569,7 +573,13 @@ class _RootEvaluator:
             missing = [s for s in chunk if s not in self._cache]
             if missing:
                 regions = [self._region(s, self.top_speed, self.frequency_factor) for s in missing]
-                sets = find_roots_series(self.model, missing, regions=regions, method=self.method, previous=previous)
+                guesses = None
+                if self.grid_guesses is not None and all(s in self.grid_guesses for s in missing):
+                    # the neighbouring model's roots at the same speeds: closer than continuation
+                    guesses = [self.grid_guesses[s] for s in missing]
+                sets = find_roots_series(
+                    self.model, missing, regions=regions, method=self.method, previous=previous, guesses=guesses
+                )
                 for result in sets:
                     self.store(result)
             chunk_sets = [self._cache[s] for s in chunk]
@@ -1271,7 +1281,10 @@ def threshold(
         refines the peak (faster; used by scans between curve points).
     start_roots : RootSet or None
         Starting points for the search at the first speed, e.g. the roots of
-        a neighbouring model in a parameter scan.
+        a neighbouring model in a parameter scan.  A sequence of RootSets,
+        one per grid speed (e.g. the neighbouring model's grid sweep,
+        ``result.sweep.root_sets``), gives starting points at every grid
+        speed instead.
 
     Returns
     -------
@@ -1283,10 +1296,24 @@ def threshold(
         grid peak.  For a stable rotor the peak is the least-stable margin.
     """
     grid = _validated_speeds(speeds, minimum=2)
+    grid_guesses = None
+    if isinstance(start_roots, (list, tuple)):
+        grid_guesses = _grid_guesses(grid, start_roots)
+        start_roots = start_roots[0] if start_roots else None
     evaluator = _RootEvaluator(
         model, float(grid[-1]), method, frequency_factor, real_tolerance, start_roots
     )
+    evaluator.grid_guesses = grid_guesses
     return _threshold_from(evaluator, grid, progress, locate)
+
+
+def _grid_guesses(grid: np.ndarray, found: Sequence[Any]) -> dict[float, Any] | None:
+    """Root sets of a neighbouring model by grid speed, if they are at exactly the grid speeds."""
+    if len(found) != len(grid) or any(float(f.speed) != float(s) for f, s in zip(found, grid)):
+        return None
+    if not all(len(f.roots) for f in found):
+        return None
+    return {float(s): f for s, f in zip(grid, found)}
 
 
 def _threshold_from(

@@ -264,7 +264,7 @@ def _analyse_chunk(
         start = None
         for value in values:
             results.append(options.analyse(builder(value), locate, start))
-            start = results[-1].sweep.root_sets[0]
+            start = results[-1].sweep.root_sets  # starting points at every grid speed
         return results
     except AsymrotorError as error:
         return str(error)
@@ -341,7 +341,7 @@ class _Crossings:
         nearest = min(range(len(self.values)), key=lambda k: abs(self.values[k] - value))
         if self.values[nearest] == value:  # brentq starts at the bracket's known ends
             return max(self.results[nearest].peak_real, -1e300) - self.options.real_tolerance
-        start = self.results[nearest].sweep.root_sets[0]
+        start = self.results[nearest].sweep.root_sets
         result = self.options.analyse(self.builder(value), locate=False, start_roots=start)
         self.warnings.extend(f"at {value:.6g}: {w}" for w in result.warnings if not result.complete)
         self.values.append(float(value))
@@ -423,7 +423,7 @@ class _Crossings:
             return None
         if outside not in (a, b):
             nearest = ends[0] if abs(outside - a) <= abs(outside - b) else ends[1]
-            result = self.options.analyse(self.builder(outside), locate=False, start_roots=nearest.sweep.root_sets[0])
+            result = self.options.analyse(self.builder(outside), locate=False, start_roots=nearest.sweep.root_sets)
             self.values.append(outside)
             self.results.append(result)
             agree = _PEAK_AGREEMENT * max(1.0, abs(result.peak_real))
