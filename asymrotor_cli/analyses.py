@@ -772,6 +772,12 @@ class _Follower:
             return known
         near = min(self.points, key=lambda s: (abs(s - speed), s))
         starts = self.points[near] + 1j * self.slopes * (speed - near)
+        if len(self.points) > 1:
+            # the followed root: linear in speed through the two nearest speeds, when of one kind
+            other = min((s for s in self.points if s != near), key=lambda s: (abs(s - speed), s))
+            here, there = self.points[near][self.index], self.points[other][self.index]
+            if (here.imag == 0) == (there.imag == 0):
+                starts[self.index] = here + (here - there) * (speed - near) / (near - other)
         starts = np.where(starts.imag < 0, starts.conj(), starts)
         found = self._polish(speed, starts)
         self.points[speed] = found
@@ -1079,15 +1085,16 @@ def _locate_and_refine(
         peak_plan: tuple[float, float | None, _Follower | None] | None = _followed_peak(evaluator, speeds, margins)
     except _FollowFailed:
         peak_plan = None
-    guesses: dict[float, np.ndarray] = {}
+    # the speeds to report, certified in one batch, starting from the followed roots
+    guesses: dict[float, np.ndarray | None] = {}
     for plan in plans.values():
         if plan is not None:
             inside, outside, follower = plan
-            guesses[inside] = follower.values_at(inside)
-            guesses[outside] = follower.values_at(outside)
+            guesses[inside] = follower.points.get(inside)
+            guesses[outside] = follower.points.get(outside)
     if peak_plan is not None and peak_plan[1] is not None:
-        guesses[peak_plan[1]] = peak_plan[2].values_at(peak_plan[1])  # type: ignore[union-attr]
-    evaluator.root_sets(list(guesses), guesses)
+        guesses[peak_plan[1]] = peak_plan[2].points.get(peak_plan[1])  # type: ignore[union-attr]
+    evaluator.root_sets(list(guesses), {s: v for s, v in guesses.items() if v is not None})
 
     located: dict[tuple[float, float], float] = {}
     for (a, b), plan in plans.items():
@@ -1118,26 +1125,34 @@ def _locate_and_refine(
 def _followed_crossing(evaluator: _RootEvaluator, a: float, b: float) -> tuple[float, float, _Follower]:
     """Where the least stable root at the unstable end of [a, b] crosses the tolerance.
 
-    Returns ``(inside, outside, follower)``: two speeds at most
-    :data:`SPEED_XTOL` apart, around the crossing of the followed root
-    (located by brentq to a quarter of that), the first unstable and the
-    last stable by the followed root, not yet certified.
+    Returns ``(inside, outside, follower)``: the two speeds brentq ends on,
+    less than :data:`SPEED_XTOL` apart, the first unstable and the last
+    stable by the followed root (either may be a bracket end), not yet
+    certified.
     """
     unstable, stable = (b, a) if evaluator.margin(b) > 0 else (a, b)
     follower = evaluator.follower(evaluator.root_set(unstable))
     tolerance = evaluator.real_tolerance
+    seen: dict[float, float] = {}
 
     def margin(speed: float) -> float:
+        speed = float(speed)
         if speed == stable or speed == unstable:
-            return evaluator.margin(speed)  # the certified bracket ends
-        return follower.real(speed) - tolerance
+            value = evaluator.margin(speed)  # the certified bracket ends
+        else:
+            value = follower.real(speed) - tolerance
+        seen[speed] = value
+        return value
 
-    middle = float(brentq(margin, a, b, xtol=0.25 * SPEED_XTOL))
-    towards = 1.0 if unstable > stable else -1.0
-    inside = float(np.clip(middle + 0.5 * towards * SPEED_XTOL, a, b))
-    outside = float(np.clip(middle - 0.5 * towards * SPEED_XTOL, a, b))
-    if not (margin(inside) > 0 and margin(outside) <= 0):
-        raise _FollowFailed("the followed root does not change sign around the located speed")
+    brentq(margin, a, b, xtol=SPEED_XTOL)
+    # brentq stops on two speeds it evaluated, of opposite signs and closer than xtol
+    positive = [s for s, v in seen.items() if v > 0]
+    negative = [s for s, v in seen.items() if v <= 0]
+    inside, outside = min(
+        ((p, n) for p in positive for n in negative), key=lambda pair: (abs(pair[0] - pair[1]), pair)
+    )
+    if abs(inside - outside) > SPEED_XTOL:
+        raise _FollowFailed("brentq did not close in on a change of sign")
     return inside, outside, follower
 
 
