@@ -508,7 +508,9 @@ def _newton_batch(
     for i, p in enumerate(poles):
         pole_table[i, : p.size] = p
     state = np.zeros(k, dtype=np.int8)  # 0 iterating, 1 converged, 2 abandoned
+    accepted_stalled = np.zeros(k, dtype=bool)
     last_step = np.full(k, np.inf)
+    step_before = np.full(k, np.inf)
     multi = system.speeds.size > 1
     for _ in range(max_iterations):
         idx = np.nonzero(state == 0)[0]
@@ -547,14 +549,60 @@ def _newton_batch(
         # their winding number before they are kept (see _verified).
         magnitude = np.abs(step)
         stalled = magnitude <= STAGNATION_TOLERANCE * np.abs(xa) + STEP_TOLERANCE * sa
-        done |= ~bad & stalled & (magnitude > 0.5 * last_step[idx])
+        stalled &= ~bad & ~done & (magnitude > 0.5 * last_step[idx])
+        # A converged iterate whose step before the last did not shrink fast
+        # either wandered in rounding noise and landed by chance: check it too.
+        erratic = done & (last_step[idx] > 0.1 * step_before[idx])
+        accepted_stalled[idx[stalled | erratic]] = True
+        done |= stalled
+        step_before[idx] = last_step[idx]
         last_step[idx] = magnitude
         lost = bad | (np.abs(new) > 1e3 * sa)
         state[idx[done]] = 1
         state[idx[lost & ~done]] = 2
         if regions is not None:
             _abandon_needless(x, g, state, regions, missing)
+    check = np.nonzero(accepted_stalled & (state == 1))[0]
+    if check.size:
+        simple = _resolved_simple_zeros(system, x[check], g[check], size[check])
+        state[check[~simple]] = 2
     return x, state == 1
+
+
+#: A root accepted where Newton stagnated must be resolved to this relative
+#: accuracy: the determinant must turn like a simple zero on a circle of this
+#: relative radius around it (see :func:`_resolved_simple_zeros`).
+RESOLVED_RADIUS = 1e-9
+
+
+def _resolved_simple_zeros(
+    system: TransferSystem, values: np.ndarray, groups: np.ndarray, sizes: np.ndarray, points: int = 16
+) -> np.ndarray:
+    """Whether each value is a simple zero resolved to ``RESOLVED_RADIUS``.
+
+    On a circle of radius ``RESOLVED_RADIUS * max(|S|, 1e-3 size)`` around the
+    value, ``arg Delta`` must turn once, steadily (every step between 0.2 and 3
+    times ``2 pi / points``).  A zero within half the radius of the centre
+    does that; so does nothing else: where the computed determinant is
+    rounding noise at that scale (ill-conditioned roots, the top of a lumped
+    spectrum), a Newton iterate can stagnate far from the true root and the
+    phase then jumps at random around the circle.  Values that fail are not
+    kept as roots (the search goes on, and the recovery may take the dense
+    formulation's value).
+    """
+    radius = RESOLVED_RADIUS * np.maximum(np.abs(values), 1e-3 * sizes)
+    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)[:-1]
+    circles = values[:, None] + radius[:, None] * np.exp(1j * theta)[None, :]
+    order = np.argsort(groups, kind="stable")  # runs of one speed, as evaluate likes them
+    evaluated = system.evaluate(
+        circles[order].ravel(), np.repeat(groups[order], points) if system.speeds.size > 1 else None
+    )
+    phase = np.empty((values.size, points))
+    phase[order] = evaluated.phase.reshape(-1, points)
+    steps = _wrap(np.diff(np.concatenate([phase, phase[:, :1]], axis=1), axis=1))
+    nominal = 2.0 * np.pi / points
+    steady = np.all((steps > 0.2 * nominal) & (steps < 3.0 * nominal), axis=1)
+    return steady & np.isfinite(steps).all(axis=1)
 
 
 def _abandon_needless(
@@ -1129,11 +1177,29 @@ def _recover(
     found = _distinct(system, _merge(found, x[ok], region), group, size)
     if _full_count(found, size) > before:
         notes.append("roots recovered from starting points given by the dense formulation")
-    if _full_count(found, size) < count:
-        missing = [d for d in dense if not np.any(np.abs(found - d) <= 1e-6 * size)]
-        if missing and _full_count(np.concatenate([found, missing]), size) == count:
-            found = np.concatenate([found, np.array(missing, dtype=complex)])
-            notes.append(f"{len(missing)} root(s) taken from the dense formulation (the determinant could not converge them)")
+    # Where the search needed the dense formulation the determinant is often
+    # ill-conditioned, and a value it cannot resolve to RESOLVED_RADIUS may be
+    # far from the root it stands for.  When the dense roots account for the
+    # zero count, the set is the dense roots, each replaced by a resolved
+    # transfer-matrix value that agrees with it.
+    resolved = found[_resolved_simple_zeros(system, found, np.full(found.size, group), np.full(found.size, size))] if found.size else found
+    if resolved.size < found.size or _full_count(found, size) != count:
+        if dense.size and _full_count(dense, size) == count:
+            chosen = []
+            for d in dense:
+                gaps = np.abs(resolved - d) if resolved.size else np.array([np.inf])
+                nearest = int(np.argmin(gaps))
+                agree = gaps[nearest] <= 1e-6 * max(abs(d), 1e-3 * size)
+                chosen.append(resolved[nearest] if agree else d)
+            taken = int(sum(1 for c, d in zip(chosen, dense) if c == d))
+            found = np.array(chosen, dtype=complex)
+            if taken:
+                notes.append(
+                    f"{taken} root(s) taken from the dense formulation (the determinant could not "
+                    f"converge or resolve them to {RESOLVED_RADIUS:.0e} relative)"
+                )
+        else:
+            found = resolved
     return found, notes
 
 

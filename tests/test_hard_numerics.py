@@ -21,9 +21,14 @@ multiplicities), or says why not:
   double (the solver lists a multiple root as often as the winding number
   on a small circle around it says).
 
-Cases that do not reach 1e-8 today are marked ``xfail(strict=True)`` with
-the reason; the same file checks that the solver reports them as incomplete
-instead of answering wrongly.  ``docs/reliability.md`` has the table of
+Near the top of a lumped spectrum (the "wide" seeded cases) the determinant
+is rounding noise at the 1e-9 scale: there a root Newton accepts after an
+erratic or stagnating history must turn the phase like a simple zero on a
+circle of relative radius 1e-9 (``roots._resolved_simple_zeros``), and the
+recovery replaces what the determinant cannot resolve by the dense values
+when those account for the zero count.  The tests below check that such sets
+are then accurate to 1e-6, get the sign of every real part, and that an
+incomplete set holds only genuine roots.  ``docs/reliability.md`` has the table of
 results.  The certification tests at the end check that a deliberately
 incomplete search is reported as such.
 """
@@ -125,8 +130,6 @@ def test_bearings_much_stiffer_than_the_shaft(ratio: float, speed: float) -> Non
 def test_bearings_1e3_times_stiffer_than_the_shaft_at_rest() -> None:
     model, region = stiff_case(1e3, 0.0)
     compare(model, 0.0, region)
-
-
 
 
 @pytest.mark.parametrize("ratio, speed", [(1e3, 700.0), (3e3, 300.0), (1e4, 0.0), (1e4, 300.0)])
@@ -236,8 +239,6 @@ def test_speeds_near_zero_asymmetric(speed: float) -> None:
 @pytest.mark.parametrize("damping", [0.0, 2e3])
 def test_speeds_near_zero_symmetric(speed: float, damping: float) -> None:
     compare(flexible_rotor(stations=15, flat_ratio=1.0, bearing_damping=damping), speed)
-
-
 
 
 @pytest.mark.parametrize("speed", [1e-5, 1e-4])
@@ -377,8 +378,6 @@ def test_transfer_roots_do_not_change_when_a_short_stiff_field_is_split() -> Non
 # random rotors that are hard for the search
 
 
-
-
 @pytest.mark.parametrize("seed", [82, 197, 249, 287])
 def test_search_is_complete_on_random_rotors_with_one_low_root(seed: int) -> None:
     model, speed, region = rr.seeded_case(seed)
@@ -391,17 +390,11 @@ def test_hard_random_rotors_are_never_answered_wrongly(seed: int) -> None:
     assert_incomplete_or_right(model, speed, region)
 
 
-SPURIOUS_REASON = (
-    "near the top of the lumped spectrum the transfer-matrix determinant is noise: Newton 'converges' "
-    "to points that are no roots (seed 124: S = 13514 + 122607j, an unstable root that does not "
-    "exist; seed 136: Re S = +18.3 where the true root is neutral) and the incomplete set keeps them, "
-    "so an analysis can print UNSTABLE with a threshold (solver: core developer)"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=SPURIOUS_REASON)
 @pytest.mark.parametrize("seed", [124, 136])
 def test_incomplete_sets_hold_only_genuine_roots(seed: int) -> None:
+    """Near the top of the lumped spectrum Newton can settle in rounding noise (seed 124 once
+    gave S = 13514 + 122607j, an unstable root that does not exist; seed 136 Re S = +18.3 for a
+    neutral root): every value kept must be a dense root to 1e-6."""
     model, speed, region = rr.seeded_case(seed, reach="wide")
     found = find_roots(model, speed, region=region, max_rounds=3)
     expected = dense_in(model, speed, region)
@@ -409,19 +402,10 @@ def test_incomplete_sets_hold_only_genuine_roots(seed: int) -> None:
         assert np.min(np.abs(expected - value)) <= 1e-6 * abs(value), value
 
 
-INACCURATE_COMPLETE_REASON = (
-    "since 6ad6ee7 a Newton iteration that stagnates at the determinant's accuracy is accepted: "
-    "near the top of the lumped spectrum that accuracy is poor, and the root enters a COMPLETE set "
-    "off by up to 9e-6 relative (seed 134: S = -1.053 + 102532.196j for -0.992 + 102533.150j; "
-    "a neighbour's real part off by +0.47 1/s, enough to flip a lightly damped mode's verdict); "
-    "the dense values, computed anyway for the recovery, could replace or polish them "
-    "(solver: core developer)"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=INACCURATE_COMPLETE_REASON)
 @pytest.mark.parametrize("seed", [2, 134])
 def test_complete_sets_near_the_top_of_the_spectrum_are_accurate(seed: int) -> None:
+    """A complete set near the top of the spectrum holds the dense roots to 1e-8 (seed 134 once
+    held -1.053 + 102532.196j for -0.992 + 102533.150j, accepted where Newton stagnated)."""
     model, speed, region = rr.seeded_case(seed, reach="wide")
     compare(model, speed, region)
 
@@ -495,19 +479,12 @@ def test_a_duplicated_root_does_not_stand_in_for_a_missing_one() -> None:
     assert not found.complete or rr.match_roots(found.values, expected) < 1e-5
 
 
-WRONG_COMPLETE_REASON = (
-    "complete sets near the top of the lumped spectrum (4f4796a) with roots off by 1e-5..1e-4 "
-    "relative and the wrong sign of the real part: seeded_case(306, reach='wide') at 1069 rpm, no "
-    "warning at all, 10 of 32 roots wrong, neutral roots 25955.83j and 59971.78j reported as "
-    "0.278 + 25955.51j and 1.665 + 59966.56j (false instability); seed 723: the neutral root "
-    "127095.39j reported as -0.963 + 127095.23j (false damping: an unstable root this far off "
-    "would read as stable); seed 323: 39810.01j as 0.054 + 39809.94j (solver: core developer)"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=WRONG_COMPLETE_REASON)
 @pytest.mark.parametrize("seed", [306, 323, 723])
 def test_complete_sets_get_the_sign_of_every_real_part(seed: int) -> None:
+    """Seed 306 once gave a complete set with the neutral roots 25955.83j and 59971.78j as
+    0.278 + 25955.51j and 1.665 + 59966.56j (a false instability), seed 723 127095.39j as
+    -0.963 + 127095.23j (false damping), seed 323 39810.01j as 0.054 + 39809.94j.  Reference:
+    the dense formulation; every real part within 1e-6 |S|."""
     model, speed, region = rr.seeded_case(seed, reach="wide")
     found = find_roots(model, speed, region=region)
     expected = dense_in(model, speed, region)
@@ -521,7 +498,6 @@ def test_complete_sets_get_the_sign_of_every_real_part(seed: int) -> None:
 
 # --------------------------------------------------------------------------
 # certification
-
 
 
 @pytest.mark.parametrize("flat_ratio", [1.0, 0.9])
