@@ -245,13 +245,14 @@ class TransferSystem:
         if group is None or coefficients.shape[3] == 1:
             return _gain_values(coefficients[..., 0:1], s)
         ends = np.flatnonzero(np.diff(group)) + 1
-        if ends.size >= 16:
+        if ends.size >= 16 or s.size <= 8 * (ends.size + 1):
             return _gain_values(coefficients[..., group], s)
-        # trial values come in runs of one speed (as every caller builds them):
+        # long runs of trial values at one speed (as the callers build them):
         # evaluate each run's polynomials by broadcasting instead of gathering
         value = np.empty((stop - start, 4, 1, s.size), dtype=complex)
         deriv = np.empty_like(value)
-        for first, last in zip(np.r_[0, ends], np.r_[ends, s.size]):
+        bounds = [0, *ends.tolist(), s.size]
+        for first, last in zip(bounds[:-1], bounds[1:]):
             p = int(group[first])
             value[..., first:last], deriv[..., first:last] = _gain_values(
                 coefficients[..., p : p + 1], s[first:last]
