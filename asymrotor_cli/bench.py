@@ -13,6 +13,8 @@ noisy machine; absolute times are for orientation only.
 3. Start-up: ``asymrotor --help`` and ``asymrotor model`` as whole processes
    beside ``python -c pass``.
 4. Peak memory of the largest eigen-solve by each method.
+5. A 40-diameter ``diameter-scan`` of ``rotors/config3.yaml`` as a whole
+   process, with the default number of workers and with one.
 """
 
 from __future__ import annotations
@@ -102,11 +104,20 @@ def _worst_gap(tmm: np.ndarray, dense: np.ndarray) -> float:
     return max((float(np.min(np.abs(tmm - v)) / max(abs(v), 1.0)) for v in dense), default=0.0)
 
 
-def sweep_benchmark(speed_count: int) -> dict:
-    """Figure 1: a sweep of config3 by both methods."""
-    from .rotorfile import load_rotor
+def config3_model(max_field_length: str | None = None) -> RotorModel:
+    """``rotors/config3.yaml``, optionally meshed with another largest field length."""
+    from .rotorfile import load_rotor, model_from_data, read_rotor_document, set_parameter
 
-    model = load_rotor(ROOT / "rotors" / "config3.yaml")
+    path = ROOT / "rotors" / "config3.yaml"
+    if max_field_length is None:
+        return load_rotor(path)
+    data = set_parameter(read_rotor_document(path).data, "analysis.max_field_length", max_field_length)
+    return model_from_data(data, str(path))
+
+
+def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> dict:
+    """Figure 1: a sweep of config3 by both methods."""
+    model = config3_model(max_field_length)
     lo, hi = model.speed_range or (4000 * RPM, 14000 * RPM)
     speeds = np.linspace(lo, hi, speed_count)
     regions = [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
@@ -116,6 +127,7 @@ def sweep_benchmark(speed_count: int) -> dict:
     )
     worst = max(_worst_gap(a.values, b.values) for a, b in zip(tmm, dense))
     return {
+        "mesh": max_field_length or "as in the file (1 cm)",
         "stations": model.station_count,
         "speeds": speed_count,
         "roots": sum(len(r.roots) for r in tmm),
@@ -191,8 +203,26 @@ def memory_benchmark(stations: int, dense_stations: int) -> dict:
     return out
 
 
+def scan_benchmark(count: int) -> dict:
+    """Figure 5: a diameter scan of config3 as a whole process (Fig. 6 range)."""
+    exe = [sys.executable, "-m", "asymrotor_cli.cli", "diameter-scan", str(ROOT / "rotors" / "config3.yaml"),
+           "--from", "4.5 cm", "--to", "6.51 cm", "--count", str(count), "--no-plot", "-q"]
+    out: dict = {"count": count}
+    import tempfile
+
+    for label, extra in (("default jobs", []), ("one job", ["-j", "1"])):
+        with tempfile.TemporaryDirectory() as folder:
+            start, cpu = time.perf_counter(), os.times()
+            subprocess.run(exe + ["--out", folder] + extra, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+            end = os.times()
+        out[label] = {
+            "wall_s": time.perf_counter() - start,
+            "cpu_s": (end.children_user - cpu.children_user) + (end.children_system - cpu.children_system),
+        }
+    return out
+
+
 def _format(figures: dict) -> str:
-    s = figures["sweep"]
     lines = [
         "# Performance",
         "",
@@ -204,17 +234,21 @@ def _format(figures: dict) -> str:
         "",
         f"Machine: {figures['machine']}",
         "",
-        f"## 1. Sweep of `rotors/config3.yaml` ({s['stations']} stations, {s['speeds']} speeds, "
-        f"every root below twice the top speed)",
+        f"## 1. Sweep of `rotors/config3.yaml` ({figures['sweeps'][0]['speeds']} speeds, every root below twice the top speed)",
         "",
-        "| method | time [s] |",
-        "| --- | --- |",
-        f"| transfer matrix (`--method tmm`) | {s['tmm_s']:.3f} |",
-        f"| dense (`--method dense`) | {s['dense_s']:.3f} |",
+        "The bundled file is meshed at 1 cm (109 stations, converged to 0.8 rpm: "
+        "`docs/validation.md`); the same rotor meshed at 3 cm is at the scale the",
+        "issue's target names (about 30 or more stations).",
         "",
-        f"Ratio dense / tmm: **{s['ratio']:.1f}**; {s['roots']} roots in all, "
-        f"{s['incomplete']} speeds not certified; worst relative root disagreement "
-        f"{s['worst_relative_gap']:.2e}.",
+        "| mesh | stations | tmm [s] | dense [s] | dense / tmm | roots | speeds not certified | worst relative gap |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for row in figures["sweeps"]:
+        lines.append(
+            f"| {row['mesh']} | {row['stations']} | {row['tmm_s']:.3f} | {row['dense_s']:.3f} | "
+            f"**{row['ratio']:.1f}** | {row['roots']} | {row['incomplete']} | {row['worst_relative_gap']:.2e} |"
+        )
+    lines += [
         "",
         "## 2. One eigen-solve against the number of stations (generated rotor, lowest roots)",
         "",
@@ -250,6 +284,17 @@ def _format(figures: dict) -> str:
         f"| dense | {m['dense']['stations']} | {m['dense']['peak_mib']:.1f} |",
         "",
     ]
+    scan = figures["scan"]
+    lines += [
+        f"## 5. `asymrotor diameter-scan rotors/config3.yaml --from '4.5 cm' --to '6.51 cm' "
+        f"--count {scan['count']} --no-plot -q` (whole process)",
+        "",
+        "| workers | wall [s] | CPU [s] |",
+        "| --- | --- | --- |",
+        f"| default (`-j` = CPUs, at most 4) | {scan['default jobs']['wall_s']:.2f} | {scan['default jobs']['cpu_s']:.2f} |",
+        f"| `-j 1` | {scan['one job']['wall_s']:.2f} | {scan['one job']['cpu_s']:.2f} |",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -262,7 +307,7 @@ def main(argv: list[str] | None = None) -> int:
     figures = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
         f"numpy {np.__version__}",
-        "sweep": sweep_benchmark(20 if quick else 200),
+        "sweeps": [sweep_benchmark(5 if quick else 200), sweep_benchmark(5 if quick else 200, "3 cm")],
     }
     sizes = [10, 30] if quick else [10, 30, 100, 300, 1000]
     figures["scaling"] = scaling_benchmark(sizes, dense_limit_s=5.0 if quick else 60.0)
@@ -271,6 +316,7 @@ def main(argv: list[str] | None = None) -> int:
     figures["startup"] = startup_benchmark(1 if quick else 5)
     dense_sizes = [r["stations"] for r in figures["scaling"] if "dense_s" in r]
     figures["memory"] = memory_benchmark(sizes[-1], max(dense_sizes))
+    figures["scan"] = scan_benchmark(3 if quick else 40)
     text = _format(figures)
     print(text)
     if args.write:
