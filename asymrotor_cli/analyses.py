@@ -1058,10 +1058,10 @@ def _locate_and_refine(
     speed) is followed by uncertified Newton steps (:class:`_Follower`):
     brentq and the bounded maximisation run on its real part.  Then the
     speeds to be reported are searched with the certified search, all in one
-    batch: for a range end, the first unstable speed found and a speed at most
-    :data:`SPEED_XTOL` outside it, which must be unstable and stable
-    respectively, with the followed root the least stable root at the
-    unstable one; for the peak, the refined speed, where the followed root
+    batch: for a range end, the two speeds brentq ends on (less than
+    :data:`SPEED_XTOL` apart), which must be unstable and stable, with the
+    followed root the least stable root at the unstable one (the one brentq
+    returns is reported); for the peak, the refined speed, where the followed root
     must be the least stable root.  Whatever fails that (or cannot be
     followed) is located again with a certified search at every step, as
     :func:`_located_ranges` and :func:`_refined_peak` do.
@@ -1075,7 +1075,7 @@ def _locate_and_refine(
                 brackets.append((float(speeds[first - 1]), float(speeds[first])))
             if end < last:
                 brackets.append((float(speeds[end]), float(speeds[end + 1])))
-    plans: dict[tuple[float, float], tuple[float, float, _Follower] | None] = {}
+    plans: dict[tuple[float, float], tuple[float, float, float, _Follower] | None] = {}
     for a, b in brackets:
         try:
             plans[(a, b)] = _followed_crossing(evaluator, a, b)
@@ -1089,7 +1089,7 @@ def _locate_and_refine(
     guesses: dict[float, np.ndarray | None] = {}
     for plan in plans.values():
         if plan is not None:
-            inside, outside, follower = plan
+            _, inside, outside, follower = plan
             guesses[inside] = follower.points.get(inside)
             guesses[outside] = follower.points.get(outside)
     if peak_plan is not None and peak_plan[1] is not None:
@@ -1098,7 +1098,7 @@ def _locate_and_refine(
 
     located: dict[tuple[float, float], float] = {}
     for (a, b), plan in plans.items():
-        if plan is not None and _certified_crossing(evaluator, *plan):
+        if plan is not None and _certified_crossing(evaluator, *plan[1:]):
             located[(a, b)] = plan[0]
         else:
             located[(a, b)] = _crossing(evaluator, a, b)
@@ -1122,12 +1122,15 @@ def _locate_and_refine(
     return found_ranges, (refined if evaluator.margin(refined) >= evaluator.margin(best) else best)
 
 
-def _followed_crossing(evaluator: _RootEvaluator, a: float, b: float) -> tuple[float, float, _Follower]:
+def _followed_crossing(
+    evaluator: _RootEvaluator, a: float, b: float
+) -> tuple[float, float, float, _Follower]:
     """Where the least stable root at the unstable end of [a, b] crosses the tolerance.
 
-    Returns ``(inside, outside, follower)``: the two speeds brentq ends on,
-    less than :data:`SPEED_XTOL` apart, the first unstable and the last
-    stable by the followed root (either may be a bracket end), not yet
+    Returns ``(located, inside, outside, follower)``: the speed brentq
+    returns and the two speeds it ends on, less than :data:`SPEED_XTOL`
+    apart, the first unstable and the last stable by the followed root
+    (``located`` is one of them; either may be a bracket end), not yet
     certified.
     """
     unstable, stable = (b, a) if evaluator.margin(b) > 0 else (a, b)
@@ -1144,16 +1147,25 @@ def _followed_crossing(evaluator: _RootEvaluator, a: float, b: float) -> tuple[f
         seen[speed] = value
         return value
 
-    brentq(margin, a, b, xtol=SPEED_XTOL)
-    # brentq stops on two speeds it evaluated, of opposite signs and closer than xtol
-    positive = [s for s, v in seen.items() if v > 0]
-    negative = [s for s, v in seen.items() if v <= 0]
-    inside, outside = min(
-        ((p, n) for p in positive for n in negative), key=lambda pair: (abs(pair[0] - pair[1]), pair)
-    )
-    if abs(inside - outside) > SPEED_XTOL:
+    located = float(brentq(margin, a, b, xtol=SPEED_XTOL))
+    partner = _sign_change_partner(seen, located)
+    if partner is None or abs(partner - located) > SPEED_XTOL:
         raise _FollowFailed("brentq did not close in on a change of sign")
-    return inside, outside, follower
+    inside, outside = (located, partner) if seen[located] > 0 else (partner, located)
+    return located, inside, outside, follower
+
+
+def _sign_change_partner(seen: Mapping[float, float], located: float) -> float | None:
+    """The evaluated point nearest to ``located`` where the function has the other sign.
+
+    brentq returns a point it evaluated, and stops when a point of the other
+    sign lies within its tolerance.
+    """
+    if located not in seen:
+        return None
+    positive = seen[located] > 0
+    others = [s for s, v in seen.items() if (v > 0) != positive]
+    return min(others, key=lambda s: (abs(s - located), s)) if others else None
 
 
 def _certified_crossing(evaluator: _RootEvaluator, inside: float, outside: float, follower: _Follower) -> bool:

@@ -377,11 +377,11 @@ class _Crossings:
         (:class:`asymrotor_cli.analyses._Follower`), in a speed window between
         the two curve values' peak speeds.  It must reproduce the certified
         peaks of both curve values; brentq over the parameter then runs on it
-        (to a quarter of ``tolerance``).  The value reported is certified:
-        the stable side of the crossing, at most ``tolerance`` away, gets a
-        full certified analysis, which must be complete, stable and agree with
-        the followed peak, and on the unstable side the followed root must be
-        unstable.  None (or :class:`~asymrotor_cli.analyses._FollowFailed`)
+        (to ``tolerance``) and ends on two values less than ``tolerance``
+        apart, one stable and one unstable by the followed peak.  The stable
+        one gets a full certified analysis, which must be complete, stable
+        and agree with the followed peak (on the other one, a root with
+        positive real part was found).  None (or :class:`~asymrotor_cli.analyses._FollowFailed`)
         when any of this does not hold: the caller then locates the crossing
         with a full analysis at every step.
         """
@@ -414,16 +414,17 @@ class _Crossings:
                 return None
             if (peak(value) > 0) != (result.peak_real - tolerance_real > 0):
                 return None
-        middle = float(brentq(peak, a, b, xtol=0.25 * tolerance))
-        towards = math.copysign(1.0, (b - a) if peak(b) > 0 else (a - b))  # to the unstable side
-        low, high = min(a, b), max(a, b)
-        inside = float(np.clip(middle + 0.5 * towards * tolerance, low, high))
-        outside = float(np.clip(middle - 0.5 * towards * tolerance, low, high))
-        if not (peak(inside) > 0 and peak(outside) <= 0):
+        middle = float(brentq(peak, a, b, xtol=tolerance))
+        # brentq returns a value it evaluated, with one of the other sign within its tolerance
+        margins = {v: p - tolerance_real for v, (p, _) in peaks.items()}
+        partner = analyses._sign_change_partner(margins, middle)
+        if partner is None or abs(partner - middle) > tolerance * (1.0 + 1e-9):
             return None
+        inside, outside = (middle, partner) if margins[middle] > 0 else (partner, middle)
         if outside not in (a, b):
             nearest = ends[0] if abs(outside - a) <= abs(outside - b) else ends[1]
             result = self.options.analyse(self.builder(outside), locate=False, start_roots=nearest.sweep.root_sets)
+            self.warnings.extend(f"at {outside:.6g}: {w}" for w in result.warnings if not result.complete)
             self.values.append(outside)
             self.results.append(result)
             agree = _PEAK_AGREEMENT * max(1.0, abs(result.peak_real))
