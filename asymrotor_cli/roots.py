@@ -610,19 +610,21 @@ def _abandon_needless(
 ) -> None:
     """Stop iterates far outside their region, and those of speeds already satisfied."""
     # region bounds of each iterate, widened by half the region size
-    bounds = np.array([(r.min_real, r.max_real, r.max_imag, 0.5 * r.size) for r in regions])[g]
-    low, high, top, far = bounds.T
+    bounds = np.array([(r.min_real, r.max_real, r.max_imag, r.size) for r in regions])[g]
+    low, high, top, size = bounds.T
+    far = 0.5 * size
     with np.errstate(invalid="ignore"):
         outside = (x.real < low - far) | (x.real > high + far) | (np.abs(x.imag) > top + far)
-    outside |= ~np.isfinite(x)
-    state[(state == 0) & outside] = 2
-    if missing is None:
-        return
-    for i in np.unique(g[state == 0]):
-        r = regions[i]
-        inside = [v for v in x[(g == i) & (state == 1)] if r.contains(complex(v.real, abs(v.imag)))]
-        if _full_count(np.array(inside, dtype=complex), r.size) >= missing[i]:
-            state[(g == i) & (state == 0)] = 2
+        outside |= ~np.isfinite(x)
+        state[(state == 0) & outside] = 2
+        if missing is None:
+            return
+        # zeros (2 per complex root, 1 per real root) converged inside each region
+        inside = (state == 1) & (x.real >= low) & (x.real <= high) & (np.abs(x.imag) <= top)
+        zeros = np.where(np.abs(x.imag) <= REAL_TOLERANCE * size, 1, 2) * inside
+    found = np.bincount(g, weights=zeros, minlength=len(regions))
+    satisfied = found[g] >= np.asarray(missing)[g]
+    state[(state == 0) & satisfied] = 2
 
 
 def _multiplicity(
