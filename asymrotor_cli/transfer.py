@@ -260,24 +260,26 @@ class TransferSystem:
         return value, deriv
 
     def _propagate(
-        self, s: np.ndarray, group: np.ndarray | None, record: bool = False
+        self, s: np.ndarray, group: np.ndarray | None, record: bool = False, derivative: bool = True
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[int, np.ndarray]]:
-        """Carry ``[Z | dZ]`` from the free left end to the free right end.
+        """Carry ``[Z | dZ]`` (or only ``Z``) from the free left end to the free right end.
 
-        Returns the final state (8, 8, K), the accumulated log of the
-        normalisation factors (K,), and with ``record`` the displacements and
-        slopes ``Z[0:4, 0:4]`` before each station, shape (N, 4, 4, K), and
-        the triangular normalisation factors by station, each (4, 4, K).
+        Returns the final state (8, 8, K), or (8, 4, K) without ``derivative``,
+        the accumulated log of the normalisation factors (K,), and with
+        ``record`` the displacements and slopes ``Z[0:4, 0:4]`` before each
+        station, shape (N, 4, 4, K), and the triangular normalisation factors
+        by station, each (4, 4, K).
         """
         k = s.shape[0]
-        buffers = (np.zeros((8, 8, k), dtype=complex), np.empty((8, 8, k), dtype=complex))
+        columns = 8 if derivative else 4
+        buffers = (np.zeros((8, columns, k), dtype=complex), np.empty((8, columns, k), dtype=complex))
         for j in range(4):
             buffers[0][j, j, :] = 1.0  # unit displacements and slopes, M = V = 0
         flat = (
             (lambda b: b.view(float).reshape(8, -1)) if self._real_fields else (lambda b: b.reshape(8, -1))
         )
         views = [(b[0:4], b[4:8], b[0:4, 0:4], b[4:8, 4:8], flat(b)) for b in buffers]
-        product = np.empty((4, 8, k), dtype=complex)
+        product = np.empty((4, columns, k), dtype=complex)
         dproduct = np.empty((4, 4, k), dtype=complex)
         log_scale = np.zeros(k, dtype=complex)
         before = np.empty((self.station_count, 4, 4, k), dtype=complex) if record else None
@@ -296,8 +298,9 @@ class TransferSystem:
                 # (V, M) += gain (u, w) for Z and dZ; dZ also gets dgain (u, w) of Z
                 multiply(gains[n - start], top, out=product)
                 add(bottom, product, out=bottom)
-                multiply(dgains[n - start], top_z, out=dproduct)
-                add(bottom_dz, dproduct, out=bottom_dz)
+                if derivative:
+                    multiply(dgains[n - start], top_z, out=dproduct)
+                    add(bottom_dz, dproduct, out=bottom_dz)
                 if n < last:
                     matmul(fields[n], views[current][4], out=views[1 - current][4])
                     current = 1 - current
@@ -381,20 +384,24 @@ class TransferSystem:
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
         group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
         k = s.shape[0]
-        state, _, before, factors = self._propagate(s, group, record=True)
+        state, _, before, factors = self._propagate(s, group, record=True, derivative=False)
         d = self._dofs
         boundary = np.moveaxis(state[4 : 4 + d, 0:d], 2, 0)
         _, _, vh = np.linalg.svd(boundary)
         c = np.zeros((k, 4), dtype=complex)
         c[:, 0:d] = vh[:, -1, :].conj()  # null vectors (free slopes set to zero)
         circular = np.empty((k, self.station_count, 4), dtype=complex)
-        # Z_after R = Z_before (propagated)  =>  c_before = R^-1 c_after
-        for n in range(self.station_count - 1, -1, -1):
-            if n in factors:
-                r = np.moveaxis(factors[n], 2, 0)  # (K, 4, 4)
+        # Z_after R = Z_before (propagated)  =>  c_before = R^-1 c_after; the
+        # coefficients are constant between normalisations (stations n > m
+        # for a factor at station m, up to the next factor)
+        end = self.station_count
+        for m in sorted(factors, reverse=True) + [-1]:
+            circular[:, m + 1 : end, :] = np.einsum("nijk,kj->kni", before[m + 1 : end], c)
+            end = m + 1
+            if m >= 0:
+                r = np.moveaxis(factors[m], 2, 0)  # (K, 4, 4)
                 c = np.linalg.solve(r, c[:, :, None])[:, :, 0]
                 c = c / np.max(np.abs(c), axis=1, keepdims=True)
-            circular[:, n, :] = np.einsum("ijk,kj->ki", before[n], c)
         shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
         largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
         fallback = np.max(np.abs(shapes), axis=(1, 2))
@@ -456,7 +463,7 @@ def _orthonormalise(state: np.ndarray) -> np.ndarray:
     """
     k = state.shape[2]
     q = state[:, 0:4]  # views: (8, 4, K)
-    dz = state[:, 4:8]
+    dz = state[:, 4:8]  # empty when only Z is carried
     r = np.zeros((4, 4, k), dtype=complex)
     with np.errstate(all="ignore"):
         for j in range(4):
@@ -470,7 +477,7 @@ def _orthonormalise(state: np.ndarray) -> np.ndarray:
             norm = np.sqrt((v.real * v.real + v.imag * v.imag).sum(axis=0))
             r[j, j] = norm
             v /= norm
-        for j in range(4):
+        for j in range(dz.shape[1]):
             w = dz[:, j]
             if j:
                 w -= (dz[:, :j] * r[None, :j, j]).sum(axis=1)
