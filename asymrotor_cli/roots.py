@@ -465,6 +465,7 @@ def _newton_batch(
     max_iterations: int = MAX_ITERATIONS,
     regions: list[SearchRegion] | None = None,
     missing: np.ndarray | None = None,
+    unresolved: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Deflated Newton iteration on a batch of iterates at once.
 
@@ -492,6 +493,10 @@ def _newton_batch(
         Zeros (2 per complex root, 1 per real root) still missing per speed
         index; once iterates at a speed have converged inside its region to
         that many, the others at that speed are abandoned.
+    unresolved : numpy.ndarray, optional
+        Per speed index, incremented by the number of converged iterates
+        rejected by :func:`_resolved_simple_zeros` (a sign that the
+        determinant is rounding noise at the 1e-9 scale there).
 
     Returns
     -------
@@ -566,9 +571,14 @@ def _newton_batch(
     if check.size:
         simple = _resolved_simple_zeros(system, x[check], g[check], size[check])
         state[check[~simple]] = 2
+        if unresolved is not None:
+            np.add.at(unresolved, g[check[~simple]], 1)
     return x, state == 1
 
 
+#: Rejections by the resolution test after which a speed skips further search
+#: rounds and goes to the recovery (when the dense fallback is available).
+NOISY_REJECTIONS = 3
 #: A root accepted where Newton stagnated must be resolved to this relative
 #: accuracy: the determinant must turn like a simple zero on a circle of this
 #: relative radius around it (see :func:`_resolved_simple_zeros`).
@@ -1010,6 +1020,7 @@ def _search_block(
                 regions[i], counts[i], reliable[i] = moved[j], new_counts[j], True
     sizes = np.array([r.size for r in regions])
     found = [np.zeros(0, dtype=complex) for _ in range(p)]
+    noisy = np.zeros(p, dtype=int)  # converged iterates rejected as unresolved, per speed
     seeds: list[np.ndarray] = []
     if guesses is not None:
         seeds = [g.values for g in guesses]
@@ -1018,7 +1029,9 @@ def _search_block(
     if seeds:
         starts = np.concatenate(seeds)
         groups = np.concatenate([np.full(len(s), i) for i, s in enumerate(seeds)])
-        x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=counts)
+        x, ok = _newton_batch(
+            system, starts, groups, found, sizes, regions=regions, missing=counts, unresolved=noisy
+        )
         for i in range(p):
             mine = (groups == i) & ok
             found[i] = _merge(found[i], x[mine], regions[i])
@@ -1033,11 +1046,20 @@ def _search_block(
             starts = np.concatenate(events)
             groups = np.concatenate([np.full(len(e), i) for e, i in zip(events, short)])
             missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(p)])
-            x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=missing)
+            x, ok = _newton_batch(
+                system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy
+            )
             for i in short:
                 found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
+    dense_recovery = dense_fallback and model.station_count <= DENSE_FALLBACK_STATIONS
     for round_index in range(max_rounds):
-        short = [i for i in range(p) if _full_count(found[i], sizes[i]) < counts[i]]
+        # A speed where converged iterates keep failing the resolution test has a
+        # determinant that is noise at the 1e-9 scale: more starting points only
+        # find more noise, and the recovery (dense roots) decides there.
+        short = [
+            i for i in range(p)
+            if _full_count(found[i], sizes[i]) < counts[i] and not (dense_recovery and noisy[i] >= NOISY_REJECTIONS)
+        ]
         if not short:
             break
         starts_list = [
@@ -1047,7 +1069,9 @@ def _search_block(
         starts = np.concatenate(starts_list)
         groups = np.concatenate([np.full(len(s), i) for s, i in zip(starts_list, short)])
         missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(p)])
-        x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=missing)
+        x, ok = _newton_batch(
+            system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy
+        )
         for i in short:
             found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
     for i in range(p):
