@@ -547,6 +547,13 @@ def _newton_batch(
         x[idx] = new
         tolerance = np.maximum(STEP_TOLERANCE * sa, 1e-14 * np.abs(xa))
         done = ~bad & (np.abs(step) <= tolerance)
+        # The deflated step is also tiny where an iterate sits next to another
+        # iterate or a found root (a pole of the deflation) without being a
+        # root at all: a zero of Delta needs a small plain Newton step too.
+        with np.errstate(all="ignore"):
+            plain = np.abs(1.0 / values.log_derivative)
+        fake = ~(plain <= 100.0 * np.maximum(np.abs(step), tolerance))
+        fake &= values.det_scaled != 0
         # Ill-conditioned roots (e.g. very stiff supports): the determinant is known
         # only to some digits near the root and the steps stop shrinking well above
         # the tolerance.  A small step that is no longer much smaller than the one
@@ -555,6 +562,9 @@ def _newton_batch(
         magnitude = np.abs(step)
         stalled = magnitude <= STAGNATION_TOLERANCE * np.abs(xa) + STEP_TOLERANCE * sa
         stalled &= ~bad & ~done & (magnitude > 0.5 * last_step[idx])
+        lost_to_a_pole = (done | stalled) & fake
+        done &= ~fake
+        stalled &= ~fake
         # A converged iterate whose step before the last did not shrink fast
         # either wandered in rounding noise and landed by chance: check it too.
         erratic = done & (last_step[idx] > 0.1 * step_before[idx])
@@ -562,7 +572,7 @@ def _newton_batch(
         done |= stalled
         step_before[idx] = last_step[idx]
         last_step[idx] = magnitude
-        lost = bad | (np.abs(new) > 1e3 * sa)
+        lost = bad | (np.abs(new) > 1e3 * sa) | lost_to_a_pole
         state[idx[done]] = 1
         state[idx[lost & ~done]] = 2
         if regions is not None:

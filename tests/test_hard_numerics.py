@@ -510,6 +510,25 @@ def test_a_thin_region_is_never_certified_wrongly(flat_ratio: float) -> None:
     assert not found.complete or len(found.roots) == expected.size, (found.values, expected)
 
 
+def test_iterates_next_to_each_other_are_not_taken_for_roots() -> None:
+    """The split-field false certificate (``hard_cases.split_field_false_certificate``).
+
+    Reference: the dense roots of the unsplit rotor (the split changes no root).
+    Continued from the unsplit rotor's roots, the split rotor's set must be
+    complete with the dense roots to 1e-8, as a fresh search is.
+    """
+    import hard_cases
+
+    draw = hard_cases.split_field_false_certificate()
+    model, speed, region = draw["case"]
+    other = rr.split_field(model, draw["index"] % len(model.fields), draw["fraction"])
+    expected = dense_in(model, speed, region)
+    original = find_roots(model, speed, region=region)
+    for found in (find_roots(other, speed, region=region, previous=original), find_roots(other, speed, region=region)):
+        assert found.complete, found.warnings
+        assert rr.match_roots(found.values, expected) < RELATIVE
+
+
 def test_a_deliberately_incomplete_search_is_reported() -> None:
     """No search rounds and no starting points: nothing is found, and the result says so."""
     model = flexible_rotor(stations=12)
