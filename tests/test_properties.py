@@ -24,8 +24,9 @@ the tally reports the gap relative to ``max(|S|, 1 rad/s)``):
 * splitting a field with a massless, unsupported station changes no root;
 * a symmetric shaft gives the fixed-frame roots shifted by -i Omega;
 * a region 10 to 3000 times higher than wide is certified correctly;
-* in regions up to the highest modes (where the determinant loses digits) a
-  complete set has the right count, roots within 1e-5 and the dense verdict.
+* in regions up to the highest modes (where the determinant is rounding noise
+  at the 1e-9 scale) the same: complete sets to 1e-8, incomplete ones with
+  genuine roots only, and the dense verdict on stability.
 
 Safety is checked on every draw: when the transfer-matrix search is not
 certified complete it must say so (``complete`` False and a warning), and the
@@ -141,42 +142,32 @@ def test_transfer_roots_equal_dense_roots(case) -> None:
     check_against("tmm = dense", found, dense_in(model, speed, region), region, rr.spectrum_floor(model, speed))
 
 
-#: Agreement required of a complete set in a region up to the highest modes (see below).
-WIDE_RELATIVE = 1e-5
-
-
 @settings(PROPERTY, max_examples=max(5, EXAMPLES // 2))
 @given(rr.cases(reach="wide"))
 def test_transfer_roots_equal_dense_roots_up_to_the_highest_modes(case) -> None:
     """Regions up to the highest modes of the lumped model.
 
-    Near the top of the lumped spectrum the transfer-matrix determinant loses
-    digits.  Since the search accepts a Newton iteration that stagnates at the
-    determinant's accuracy (roots.py, 6ad6ee7), such roots enter *complete*
-    sets with errors up to ~1e-5 relative (a strict 1e-8 version is
-    ``test_hard_numerics.test_complete_sets_near_the_top_of_the_spectrum_are_accurate``,
-    xfail); here a complete set must hold the right number of roots, each
-    within WIDE_RELATIVE, and give the dense verdict on stability.  An
-    incomplete set may hold points that are not roots (counted, not
-    asserted; see ``test_hard_numerics.test_incomplete_sets_hold_only_genuine_roots``).
+    Near the top of the lumped spectrum the transfer-matrix determinant is
+    rounding noise at the 1e-9 scale.  Roots Newton accepts there after an
+    erratic or stagnating history must pass the resolution test, and the
+    recovery takes the dense values for what the determinant cannot resolve
+    (roots.py, session 2); until then complete sets held roots up to 1e-4 off
+    with the wrong sign of the real part.  Now the same checks as everywhere
+    else: a complete set holds the dense roots to 1e-8 (floored), an
+    incomplete one only genuine roots; and the verdict on stability is the
+    dense one.
     """
     model, speed, region = case
     assume(region is not None)
     found = find_roots(model, speed, region=region)
     expected = dense_in(model, speed, region)
     floor = rr.spectrum_floor(model, speed)
-    check = "tmm = dense, wide region"
-    if not found.complete:
-        check_against(check, found, expected, region, floor, genuine_when_incomplete=False)
-        return
-    assert found.zero_count == full_count(expected, region), (found.zero_count, expected)
-    plain = rr.root_gaps(found.values, expected)
-    floored = rr.root_gaps(found.values, expected, floor)
-    rr.TALLY.record(check, float(plain.max(initial=0.0)), expected.size, int(np.count_nonzero(plain >= RELATIVE)))
-    assert np.all(floored < WIDE_RELATIVE), (plain, found.values, expected)
-    uncertain = float(np.max(floored * np.maximum(np.abs(expected), floor), initial=0.0))
-    if expected.size and abs(expected.real.max()) > uncertain:
-        assert (found.max_real > 0) == (expected.real.max() > 0), (found.max_real, expected.real.max())
+    check_against("tmm = dense, wide region", found, expected, region, floor)
+    if found.complete and expected.size:
+        plain = rr.root_gaps(found.values, expected, floor)
+        uncertain = float(np.max(plain * np.maximum(np.abs(expected), floor), initial=0.0))
+        if abs(expected.real.max()) > uncertain:
+            assert (found.max_real > 0) == (expected.real.max() > 0), (found.max_real, expected.real.max())
 
 
 @PROPERTY
