@@ -1037,30 +1037,16 @@ def _search_block(
     elif anchor is not None and len(anchor.roots):
         seeds = _seeds_for(anchor, before, speeds)
     if seeds:
-        starts = np.concatenate(seeds)
-        groups = np.concatenate([np.full(len(s), i) for i, s in enumerate(seeds)])
-        x, ok = _newton_batch(
-            system, starts, groups, found, sizes, regions=regions, missing=counts, unresolved=noisy
-        )
-        for i in range(p):
-            mine = (groups == i) & ok
-            found[i] = _merge(found[i], x[mine], regions[i])
+        _newton_round(system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy)
         # Roots that met on (or left) the real axis since the anchor speed:
         # start from the axis near where continuation expected them.
-        short = [i for i in range(p) if _full_count(found[i], sizes[i]) < counts[i]]
         known = anchor.values if anchor is not None and guesses is None else np.zeros(0, dtype=complex)
-        events = [_axis_event_seeds(np.concatenate([seeds[i], known]), sizes[i]) for i in short]
-        short = [i for i, e in zip(short, events) if e.size]
-        if short:
-            events = [e for e in events if e.size]
-            starts = np.concatenate(events)
-            groups = np.concatenate([np.full(len(e), i) for e, i in zip(events, short)])
-            missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(p)])
-            x, ok = _newton_batch(
-                system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy
-            )
-            for i in short:
-                found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
+        events = {
+            i: _axis_event_seeds(np.concatenate([seeds[i], known]), sizes[i])
+            for i in range(p)
+            if _full_count(found[i], sizes[i]) < counts[i]
+        }
+        _newton_round(system, {i: e for i, e in events.items() if e.size}, found, counts, sizes, regions, noisy)
     dense_recovery = dense_fallback and model.station_count <= DENSE_FALLBACK_STATIONS
     for round_index in range(max_rounds):
         # A speed where converged iterates keep failing the resolution test has a
@@ -1072,18 +1058,11 @@ def _search_block(
         ]
         if not short:
             break
-        starts_list = [
-            _seed_points(regions[i], counts[i] - _full_count(found[i], sizes[i]), round_index, found[i])
+        fresh = {
+            i: _seed_points(regions[i], counts[i] - _full_count(found[i], sizes[i]), round_index, found[i])
             for i in short
-        ]
-        starts = np.concatenate(starts_list)
-        groups = np.concatenate([np.full(len(s), i) for s, i in zip(starts_list, short)])
-        missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(p)])
-        x, ok = _newton_batch(
-            system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy
-        )
-        for i in short:
-            found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
+        }
+        _newton_round(system, fresh, found, counts, sizes, regions, noisy)
     for i in range(p):
         if _full_count(found[i], sizes[i]) < counts[i] and found[i].size:
             found[i] = _with_multiplicities(system, found[i], i, sizes[i])
@@ -1114,6 +1093,32 @@ def _search_block(
             _certified_set(speed, _sorted_roots(roots), regions[i], int(counts[i]), bool(reliable[i]), notes[i])
         )
     return sets
+
+
+def _newton_round(
+    system: TransferSystem,
+    seeds: dict[int, np.ndarray],
+    found: list[np.ndarray],
+    counts: np.ndarray,
+    sizes: np.ndarray,
+    regions: list[SearchRegion],
+    noisy: np.ndarray,
+) -> None:
+    """One batched deflated-Newton run from starting points at several speeds.
+
+    ``seeds`` maps a speed index to its starting points [1/s]; the iterates
+    that converge inside their speed's region are merged into ``found`` (in
+    place), and ``noisy`` counts the rejections by the resolution test.
+    Iterates at a speed stop once the zeros found there meet ``counts``.
+    """
+    if not seeds:
+        return
+    starts = np.concatenate(list(seeds.values()))
+    groups = np.concatenate([np.full(len(v), i) for i, v in seeds.items()])
+    missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(len(found))])
+    x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy)
+    for i in seeds:
+        found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
 
 
 def _distinct(system: TransferSystem, found: np.ndarray, group: int, size: float) -> np.ndarray:
