@@ -51,6 +51,9 @@ _I2 = np.eye(2)
 QR_STRIDE = 24
 #: Stations per block when building batched station matrices (bounds memory).
 STATION_BLOCK = 64
+#: Fewer trial values than this are re-orthonormalised by a batched LAPACK QR,
+#: more by vectorised Gram-Schmidt (see :func:`_orthonormalise`).
+HOUSEHOLDER_BELOW = 32
 #: Trial values carried through the chain together (the state of 256 trial
 #: values, 256 KiB, stays in cache).
 TRIAL_CHUNK = 256
@@ -456,12 +459,25 @@ def _orthonormalise(state: np.ndarray) -> np.ndarray:
     for the four columns, and several times faster than a batched LAPACK QR
     of many 8x4 matrices.
 
+    A few trial values (fewer than ``HOUSEHOLDER_BELOW``) take a batched
+    Householder QR instead: there the cost is the number of numpy calls, not
+    the arithmetic.
+
     Returns
     -------
     numpy.ndarray
-        Upper triangular R, shape (4, 4, K).
+        Upper triangular R, shape (4, 4, K) (real diagonal for Gram-Schmidt,
+        complex for Householder; either way ``Z = Q R``).
     """
     k = state.shape[2]
+    if k < HOUSEHOLDER_BELOW:
+        q, r = np.linalg.qr(np.moveaxis(state[:, 0:4], 2, 0))  # (K, 8, 4), (K, 4, 4)
+        state[:, 0:4] = np.moveaxis(q, 0, 2)
+        if state.shape[1] > 4:
+            dz = np.moveaxis(state[:, 4:8], 2, 0)  # dZ R^-1 = (R^-T dZ^T)^T
+            solved = np.linalg.solve(np.swapaxes(r, 1, 2), np.swapaxes(dz, 1, 2))
+            state[:, 4:8] = np.moveaxis(np.swapaxes(solved, 1, 2), 0, 2)
+        return np.moveaxis(r, 0, 2)
     q = state[:, 0:4]  # views: (8, 4, K)
     dz = state[:, 4:8]  # empty when only Z is carried
     r = np.zeros((4, 4, k), dtype=complex)
