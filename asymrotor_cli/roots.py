@@ -400,20 +400,22 @@ def _unresolved_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray,
     """Steps of a sampled path whose change of phase is not settled (to subdivide).
 
     A step is settled when the log-derivative ``L = Delta'/Delta`` changes
-    little along it, ``|L(b) - L(a)| |b - a| <= max_step / 2``, and the sampled
+    little along it, ``|L(b) - L(a)| |b - a| <= 0.85 max_step``, and the sampled
     change of phase agrees with the trapezoidal prediction to within
     ``0.4 max_step``.  Far from zeros ``L`` is smooth (the many zeros outside
     the region only make the phase turn steadily), so long steps are fine
     there; a zero within about a step of the segment makes ``L`` change by
-    about ``1/distance`` between its ends, and the step is halved until the
-    zero is resolved.  The change of phase per step is kept below
+    about ``1/distance`` between its ends (``|L(b) - L(a)| |b - a|`` is about
+    0.8 for a zero one step from the middle, 4 for one on the segment, where
+    the sampled change would be ambiguous by pi), and the step is halved until
+    the zero is resolved.  The change of phase per step is kept below
     ``3 max_step`` as a bound on what the prediction is trusted for.
     """
     h = np.diff(points)
     predicted = np.imag(0.5 * (logds[1:] + logds[:-1]) * h)
     mismatch = _wrap(np.diff(phases) - predicted)
     bad = np.abs(mismatch) > 0.4 * max_step
-    bad |= np.abs(np.diff(logds)) * np.abs(h) > 0.5 * max_step
+    bad |= np.abs(np.diff(logds)) * np.abs(h) > 0.85 * max_step
     bad |= np.abs(predicted) > 3.0 * max_step
     bad |= ~np.isfinite(mismatch) | ~np.isfinite(predicted)
     return bad
