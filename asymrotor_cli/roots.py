@@ -356,11 +356,14 @@ def zero_counts(
         mids: list[np.ndarray] = []
         where: list[tuple[int, np.ndarray]] = []
         for i in pending:
-            bad = _unresolved_steps(points[i], phases[i], logds[i], max_step)
-            idx = np.nonzero(bad)[0]
+            pieces = _unresolved_steps(points[i], phases[i], logds[i], max_step)
+            idx = np.nonzero(pieces)[0]
             if idx.size:
-                mids.append(0.5 * (points[i][idx] + points[i][idx + 1]))
-                where.append((i, idx))
+                # each unsettled step cut into its number of equal pieces
+                at = np.repeat(idx, pieces[idx] - 1)
+                fraction = np.concatenate([np.arange(1, m) / m for m in pieces[idx]])
+                mids.append(points[i][at] + fraction * (points[i][at + 1] - points[i][at]))
+                where.append((i, at))
         if not where:
             pending = []
             break
@@ -397,7 +400,7 @@ def _phase_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray) -> n
 
 
 def _unresolved_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray, max_step: float) -> np.ndarray:
-    """Steps of a sampled path whose change of phase is not settled (to subdivide).
+    """Into how many pieces each step of a sampled path must be cut (0: settled).
 
     A step is settled when the log-derivative ``L = Delta'/Delta`` changes
     little along it, ``|L(b) - L(a)| |b - a| <= 0.85 max_step``, and the sampled
@@ -410,15 +413,24 @@ def _unresolved_steps(points: np.ndarray, phases: np.ndarray, logds: np.ndarray,
     the sampled change would be ambiguous by pi), and the step is halved until
     the zero is resolved.  The change of phase per step is kept below
     ``3 max_step`` as a bound on what the prediction is trusted for.
+
+    An unsettled step is cut in two, or, where ``L`` changes a lot, into about
+    ``sqrt(|L(b) - L(a)| |b - a| / (0.85 max_step))`` pieces (at most 8): the
+    change of ``L`` across a piece falls about with the square of its length
+    (for a zero farther away than the piece), so fewer rounds of evaluations
+    are needed near a zero close to the path.
     """
     h = np.diff(points)
     predicted = np.imag(0.5 * (logds[1:] + logds[:-1]) * h)
     mismatch = _wrap(np.diff(phases) - predicted)
+    variation = np.abs(np.diff(logds)) * np.abs(h) / (0.85 * max_step)
     bad = np.abs(mismatch) > 0.4 * max_step
-    bad |= np.abs(np.diff(logds)) * np.abs(h) > 0.85 * max_step
+    bad |= variation > 1.0
     bad |= np.abs(predicted) > 3.0 * max_step
     bad |= ~np.isfinite(mismatch) | ~np.isfinite(predicted)
-    return bad
+    with np.errstate(invalid="ignore"):
+        pieces = np.clip(np.ceil(np.sqrt(np.where(np.isfinite(variation), variation, 4.0))), 2, 8)
+    return np.where(bad, pieces, 0).astype(int)
 
 
 def _evaluate_groups(system: TransferSystem, points: list[np.ndarray], groups: list[int]):
