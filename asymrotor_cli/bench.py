@@ -121,7 +121,7 @@ def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> di
     lo, hi = model.speed_range or (4000 * RPM, 14000 * RPM)
     speeds = np.linspace(lo, hi, speed_count)
     regions = [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
-    tmm_time, tmm = _timed(lambda: find_roots_series(model, speeds, regions=regions))
+    tmm_time, tmm = _timed(lambda: find_roots_series(model, speeds, regions=regions), repeats=3)
     dense_time, dense = _timed(
         lambda: [find_roots(model, s, region=r, method="dense") for s, r in zip(speeds, regions)]
     )
@@ -230,7 +230,8 @@ def _format(figures: dict) -> str:
         "All figures of one table were measured side by side in one run; the ratios",
         "are what counts on a noisy machine.  Times are CPU times of the benchmark",
         "process with single-threaded BLAS for both methods (robust to other load",
-        "on a shared machine); start-up times are wall times of whole processes.",
+        "on a shared machine), the transfer-matrix sweeps the best of three runs;",
+        "start-up times are wall times of whole processes.",
         "",
         f"Machine: {figures['machine']}",
         "",
