@@ -1237,7 +1237,9 @@ def _recover(
     # far from the root it stands for.  When the dense roots account for the
     # zero count, the set is the dense roots, each replaced by a resolved
     # transfer-matrix value that agrees with it.
-    resolved = found[_resolved_simple_zeros(system, found, np.full(found.size, group), np.full(found.size, size))] if found.size else found
+    resolved = found
+    if found.size:
+        resolved = found[_resolved_simple_zeros(system, found, np.full(found.size, group), np.full(found.size, size))]
     if resolved.size < found.size or _full_count(found, size) != count:
         if dense.size and _full_count(dense, size) == count:
             chosen = []
