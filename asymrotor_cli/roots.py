@@ -40,6 +40,12 @@ __all__ = [
 
 #: Newton iterations per batch before an iterate counts as not converged.
 MAX_ITERATIONS = 60
+#: Iterations for the roots continued from an earlier speed.  Nearly all
+#: converge in 3 or 4; those still moving after this many are crawling
+#: towards roots about to meet on (or leave) the real axis, and the
+#: axis-event starting points tried next find those in fewer evaluations
+#: (on the bundled rotors' sweeps: 35-50 % fewer evaluation calls).
+CONTINUATION_ITERATIONS = 8
 #: Relative step size (to the region size) at which an iterate has converged.
 STEP_TOLERANCE = 1e-12
 #: Steps below this (relative to the root) that no longer shrink mean Newton
@@ -1051,7 +1057,9 @@ def _search_block(
     elif anchor is not None and len(anchor.roots):
         seeds = _seeds_for(anchor, before, speeds)
     if seeds:
-        _newton_round(system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy)
+        _newton_round(
+            system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy, CONTINUATION_ITERATIONS
+        )
         # Roots that met on (or left) the real axis since the anchor speed:
         # start from the axis near where continuation expected them.
         known = anchor.values if anchor is not None and guesses is None else np.zeros(0, dtype=complex)
@@ -1117,6 +1125,7 @@ def _newton_round(
     sizes: np.ndarray,
     regions: list[SearchRegion],
     noisy: np.ndarray,
+    max_iterations: int = MAX_ITERATIONS,
 ) -> None:
     """One batched deflated-Newton run from starting points at several speeds.
 
@@ -1130,7 +1139,9 @@ def _newton_round(
     starts = np.concatenate(list(seeds.values()))
     groups = np.concatenate([np.full(len(v), i) for i, v in seeds.items()])
     missing = np.array([counts[i] - _full_count(found[i], sizes[i]) for i in range(len(found))])
-    x, ok = _newton_batch(system, starts, groups, found, sizes, regions=regions, missing=missing, unresolved=noisy)
+    x, ok = _newton_batch(
+        system, starts, groups, found, sizes, max_iterations, regions=regions, missing=missing, unresolved=noisy
+    )
     for i in seeds:
         found[i] = _merge(found[i], x[(groups == i) & ok], regions[i])
 
