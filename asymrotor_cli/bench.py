@@ -147,7 +147,7 @@ def scaling_benchmark(sizes: list[int], dense_limit_s: float) -> list[dict]:
     dense_allowed = True
     for n in sizes:
         model = generated_rotor(n)
-        tmm_time, tmm = _timed(lambda: find_roots(model, speed, region=region), repeats=3 if n <= 100 else 1)
+        tmm_time, tmm = _timed(lambda: find_roots(model, speed, region=region), repeats=3)
         row = {"stations": n, "roots": len(tmm.roots), "complete": tmm.complete, "tmm_s": tmm_time}
         if dense_allowed:
             dense_time, dense = _timed(lambda: find_roots(model, speed, region=region, method="dense"))
@@ -230,7 +230,7 @@ def _format(figures: dict) -> str:
         "All figures of one table were measured side by side in one run; the ratios",
         "are what counts on a noisy machine.  Times are CPU times of the benchmark",
         "process with single-threaded BLAS for both methods (robust to other load",
-        "on a shared machine), the transfer-matrix sweeps the best of three runs;",
+        "on a shared machine), every transfer-matrix time the best of three runs;",
         "start-up times are wall times of whole processes.",
         "",
         f"Machine: {figures['machine']}",
