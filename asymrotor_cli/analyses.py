@@ -946,6 +946,27 @@ def _refined_peak(evaluator: _RootEvaluator) -> float:
     alike), ignoring samples closer than ten times :data:`SPEED_XTOL`.
     """
     speeds, margins = evaluator.samples()
+    k, lo, hi = _peak_bracket(speeds, margins)
+    if lo is None:
+        return float(speeds[k])
+    found = minimize_scalar(
+        lambda s: -evaluator.margin(s),
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": SPEED_XTOL},
+    )
+    refined = float(found.x)
+    return refined if evaluator.margin(refined) >= margins[k] else float(speeds[k])
+
+
+def _peak_bracket(speeds: np.ndarray, margins: np.ndarray) -> tuple[int, float | None, float | None]:
+    """Index of the best sample and the bracket the peak is refined in [rad/s].
+
+    The bracket runs between the nearest samples on either side of the best
+    one, ignoring samples closer than ten times :data:`SPEED_XTOL`; it is
+    ``(None, None)`` when there is nothing to refine (no finite margin, or
+    no room).
+    """
     k = int(np.argmax(margins))
     best = speeds[k]
     gap = 10.0 * SPEED_XTOL
@@ -954,15 +975,8 @@ def _refined_peak(evaluator: _RootEvaluator) -> float:
     lo = below[-1] if below.size else speeds[0]
     hi = above[0] if above.size else speeds[-1]
     if margins[k] <= -1e300 or hi <= lo:
-        return float(best)
-    found = minimize_scalar(
-        lambda s: -evaluator.margin(s),
-        bounds=(float(lo), float(hi)),
-        method="bounded",
-        options={"xatol": SPEED_XTOL},
-    )
-    refined = float(found.x)
-    return refined if evaluator.margin(refined) >= margins[k] else float(best)
+        return k, None, None
+    return k, float(lo), float(hi)
 
 
 #: Probes per grid interval next to a probable critical speed (the interval
@@ -1187,19 +1201,14 @@ def _followed_peak(
     Returns ``(best sample, refined speed or None, follower)``; None when
     :func:`_refined_peak` would not refine either.
     """
-    k = int(np.argmax(margins))
+    k, lo, hi = _peak_bracket(speeds, margins)
     best = float(speeds[k])
-    gap = 10.0 * SPEED_XTOL
-    below = speeds[speeds < best - gap]
-    above = speeds[speeds > best + gap]
-    lo = below[-1] if below.size else speeds[0]
-    hi = above[0] if above.size else speeds[-1]
-    if margins[k] <= -1e300 or hi <= lo:
+    if lo is None:
         return best, None, None
     follower = evaluator.follower(evaluator.root_set(best))
     found = minimize_scalar(
         lambda s: -follower.real(s),
-        bounds=(float(lo), float(hi)),
+        bounds=(lo, hi),
         method="bounded",
         options={"xatol": SPEED_XTOL},
     )
