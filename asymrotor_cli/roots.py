@@ -631,15 +631,7 @@ def _resolved_simple_zeros(
     formulation's value).
     """
     radius = RESOLVED_RADIUS * np.maximum(np.abs(values), 1e-3 * sizes)
-    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)[:-1]
-    circles = values[:, None] + radius[:, None] * np.exp(1j * theta)[None, :]
-    order = np.argsort(groups, kind="stable")  # runs of one speed, as evaluate likes them
-    evaluated = system.evaluate(
-        circles[order].ravel(), np.repeat(groups[order], points) if system.speeds.size > 1 else None
-    )
-    phase = np.empty((values.size, points))
-    phase[order] = evaluated.phase.reshape(-1, points)
-    steps = _wrap(np.diff(np.concatenate([phase, phase[:, :1]], axis=1), axis=1))
+    steps = _circle_phase_steps(system, values, radius, groups, points)
     nominal = 2.0 * np.pi / points
     steady = np.all((steps > 0.2 * nominal) & (steps < 3.0 * nominal), axis=1)
     return steady & np.isfinite(steps).all(axis=1)
@@ -671,11 +663,30 @@ def _multiplicity(
     system: TransferSystem, s: complex, group: int, radius: float, points: int = 32
 ) -> int:
     """Zeros of the determinant inside a small circle around S (argument principle)."""
-    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)
-    circle = s + radius * np.exp(1j * theta)
-    values = _evaluate_groups(system, [circle], [group])[0]
-    winding = float(np.sum(_wrap(np.diff(values.phase)))) / (2.0 * np.pi)
+    steps = _circle_phase_steps(system, np.array([s]), np.array([radius]), np.array([group]), points)
+    winding = float(np.sum(steps)) / (2.0 * np.pi)
     return max(1, int(round(winding)))
+
+
+def _circle_phase_steps(
+    system: TransferSystem, centres: np.ndarray, radii: np.ndarray, groups: np.ndarray, points: int
+) -> np.ndarray:
+    """Change of ``arg Delta`` between neighbouring points on small circles [rad].
+
+    ``points`` equally spaced points on the circle of radius ``radii[j]``
+    around ``centres[j]`` (speed index ``groups[j]``), all circles evaluated
+    in one batch; returns shape (len(centres), points), the last step closing
+    the circle.
+    """
+    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)[:-1]
+    circles = centres[:, None] + radii[:, None] * np.exp(1j * theta)[None, :]
+    order = np.argsort(groups, kind="stable")  # runs of one speed, as evaluate likes them
+    evaluated = system.evaluate(
+        circles[order].ravel(), np.repeat(groups[order], points) if system.speeds.size > 1 else None
+    )
+    phase = np.empty((centres.size, points))
+    phase[order] = evaluated.phase.reshape(-1, points)
+    return _wrap(np.diff(np.concatenate([phase, phase[:, :1]], axis=1), axis=1))
 
 
 def _with_multiplicities(system: TransferSystem, found: np.ndarray, group: int, size: float) -> np.ndarray:
@@ -1203,9 +1214,8 @@ def _verified(system: TransferSystem, found: np.ndarray, group: int, size: float
 
 def _winds(system: TransferSystem, s: complex, group: int, radius: float, points: int = 24) -> bool:
     """Whether the determinant's phase turns (at least once) around a small circle."""
-    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)
-    values = _evaluate_groups(system, [s + radius * np.exp(1j * theta)], [group])[0]
-    return abs(float(np.sum(_wrap(np.diff(values.phase))))) > np.pi
+    steps = _circle_phase_steps(system, np.array([s]), np.array([radius]), np.array([group]), points)
+    return abs(float(np.sum(steps))) > np.pi
 
 
 def _recover(
