@@ -14,7 +14,8 @@ Numerics
 * The state is scaled to dimensionless form with a characteristic length and
   bending stiffness, so that displacements, slopes, moments and shears are of
   comparable size.
-* The four propagated columns are re-orthonormalised (QR) every few stations;
+* The four propagated columns are re-orthonormalised (QR) after at most
+  ``QR_STRIDE`` stations, and as soon as one has grown past ``GROWTH_LIMIT``;
   the discarded triangular factors only multiply ``Delta`` by a known nonzero
   constant, accumulated as ``log_scale``.  This keeps long chains from
   overflowing and from losing the determinant to cancellation.
@@ -22,7 +23,14 @@ Numerics
   by propagating the augmented 16x4 state ``[Z; dZ/dS]``; the logarithmic
   derivative ``Delta'/Delta = trace(T^-1 dT/dS)`` is invariant under the
   column normalisation and equals the paper's ``sum_p Delta_p / Delta``
-  (Jacobi's formula, eq. 25).
+  (Jacobi's formula, eq. 25).  At each normalisation the part of ``dZ`` in
+  the span of the columns is taken out and its trace added to the
+  log-derivative directly (:func:`_project_out`), so that it cannot grow
+  and swamp the rest.
+* The inner loop runs compiled (:mod:`asymrotor_cli.transfer_kernel`, numba)
+  when the field matrices are real in circular components, which they are
+  unless sections have principal axes turned against each other; the numpy
+  loop below is the reference and the fallback.
 * Everything is batched over many trial values of ``S`` at once.
 """
 
@@ -47,13 +55,24 @@ __all__ = [
 JROT = np.array([[0.0, -1.0], [1.0, 0.0]])
 _I2 = np.eye(2)
 
-#: Re-orthonormalise the propagated columns after this many stations.
+#: Re-orthonormalise the propagated columns after at most this many stations,
 QR_STRIDE = 24
+#: and as soon as one of them has grown past this norm (they have unit norm
+#: after each normalisation).  With growth unchecked, a long chain's columns
+#: line up with the fastest-growing solution and the determinant is lost to
+#: cancellation (40 random stations, fixed stride 24: log |Delta| wrong by
+#: order one; see tests/test_transfer_kernel.py).
+GROWTH_LIMIT = 1e2
+#: Roots whose mode shapes the compiled chain records at a time (bounds memory).
+MODE_SHAPE_CHUNK = 64
 #: Stations per block when building batched station matrices (bounds memory).
 STATION_BLOCK = 64
 #: Fewer trial values than this are re-orthonormalised by a batched LAPACK QR,
 #: more by vectorised Gram-Schmidt (see :func:`_orthonormalise`).
 HOUSEHOLDER_BELOW = 32
+#: Imaginary parts of a field matrix in circular components below this
+#: fraction of its largest entry are rounding (principal axes at 90 degrees).
+REAL_FIELD_TOLERANCE = 1e-15
 #: Trial values carried through the chain together (the state of 256 trial
 #: values, 256 KiB, stays in cache).
 TRIAL_CHUNK = 256
@@ -208,15 +227,25 @@ class TransferSystem:
         shape (P, N, 4, 3).
     speeds : numpy.ndarray
         Running speeds [rad/s], shape (P,).
+    compiled : bool, optional
+        Evaluate with the compiled chain where it applies (default); False
+        keeps the numpy implementation (the reference the kernel is tested
+        against).
     """
 
-    def __init__(self, fields_scaled: np.ndarray, polynomials: np.ndarray, speeds: np.ndarray):
+    def __init__(
+        self, fields_scaled: np.ndarray, polynomials: np.ndarray, speeds: np.ndarray, compiled: bool = True
+    ):
         self.fields = fields_scaled.reshape(-1, 8, 8)
         self.speeds = np.asarray(speeds, dtype=float).reshape(-1)
         self.station_count = polynomials.shape[1]
         # fields in internal components: B F B^H
         fields_internal = _BASIS @ self.fields @ _BASIS.conj().T
-        self._real_fields = not np.any(fields_internal.imag)
+        # Real in circular components unless a section's principal axes are
+        # turned against the rotor-fixed axes; axes at 90 degrees leave
+        # imaginary parts at rounding level (cos(pi/2) = 6e-17), dropped here.
+        largest = np.max(np.abs(fields_internal), axis=(1, 2), keepdims=True, initial=0.0)
+        self._real_fields = bool(np.all(np.abs(fields_internal.imag) <= REAL_FIELD_TOLERANCE * largest))
         self._fields_internal = np.ascontiguousarray(fields_internal.real if self._real_fields else fields_internal)
         # circular gains alpha +- i beta.  Row gains at a station, in the order
         # (V+, V-, M+, M-): (-gamma_t+, -gamma_t-, gamma_r+, gamma_r-), as
@@ -231,6 +260,17 @@ class TransferSystem:
         self._dofs = 4
         if self.station_count == 1 and not np.any(self._coefficients[:, :, 2:4]):
             self._dofs = 2
+        # the compiled chain (transfer_kernel) serves real fields of the usual pattern
+        kernel = _kernel_module() if compiled and self._real_fields else None
+        self._kernel = kernel if kernel is not None and kernel.fits_pattern(self._fields_internal) else None
+        if self._kernel is not None:
+            self._coefficients_re = np.ascontiguousarray(self._coefficients.real)
+            self._coefficients_im = np.ascontiguousarray(self._coefficients.imag)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`evaluate` runs the compiled chain (:mod:`asymrotor_cli.transfer_kernel`)."""
+        return self._kernel is not None
 
     @property
     def speed(self) -> float:
@@ -285,11 +325,14 @@ class TransferSystem:
         product = np.empty((4, columns, k), dtype=complex)
         dproduct = np.empty((4, 4, k), dtype=complex)
         log_scale = np.zeros(k, dtype=complex)
+        shift = np.zeros(k, dtype=complex)
         before = np.empty((self.station_count, 4, 4, k), dtype=complex) if record else None
         factors: dict[int, np.ndarray] = {}
         fields = self._fields_internal
         last = self.station_count - 1
         current = 0
+        since = 0
+        limit = GROWTH_LIMIT**2  # on the squared column norms
         multiply, add, matmul = np.multiply, np.add, np.matmul
         for start in range(0, self.station_count, STATION_BLOCK):
             stop = min(start + STATION_BLOCK, self.station_count)
@@ -307,12 +350,17 @@ class TransferSystem:
                 if n < last:
                     matmul(fields[n], views[current][4], out=views[1 - current][4])
                     current = 1 - current
-                    if (n + 1) % QR_STRIDE == 0:
+                    since += 1
+                    z = buffers[current][:, 0:4]
+                    if since == QR_STRIDE or np.max(np.einsum("ijk,ijk->jk", z, z.conj()).real) > limit:
+                        since = 0
                         r = _orthonormalise(buffers[current])
                         log_scale += np.sum(np.log(np.einsum("jjk->jk", r)), axis=0)
+                        if derivative:
+                            shift += _project_out(buffers[current])
                         if record:
                             factors[n] = r
-        return buffers[current], log_scale, before, factors
+        return buffers[current], log_scale, shift, before, factors
 
     def evaluate(self, s: np.ndarray | complex, group: np.ndarray | None = None) -> DeterminantValues:
         """Boundary determinant and its log-derivative at trial eigenvalues.
@@ -333,16 +381,30 @@ class TransferSystem:
         group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
         k = s.shape[0]
         d = self._dofs
+        if self._kernel is not None:
+            boundary, dboundary, log_scale, shift = self._kernel.propagate_with_derivative(
+                self._fields_internal,
+                self._coefficients_re,
+                self._coefficients_im,
+                s,
+                np.zeros(k, dtype=np.int64) if group is None else group,
+                QR_STRIDE,
+                GROWTH_LIMIT,
+            )
+            boundary, dboundary = boundary[:, 0:d, 0:d], dboundary[:, 0:d, 0:d]
+            return DeterminantValues(
+                s, np.linalg.det(boundary), log_scale, _log_derivative(boundary, dboundary) + shift
+            )
         det_scaled = np.empty(k, dtype=complex)
         log_scale = np.empty(k, dtype=complex)
         log_derivative = np.empty(k, dtype=complex)
         for first in range(0, k, TRIAL_CHUNK):
             part = slice(first, min(first + TRIAL_CHUNK, k))
-            state, log_scale[part], _, _ = self._propagate(s[part], None if group is None else group[part])
+            state, log_scale[part], shift, _, _ = self._propagate(s[part], None if group is None else group[part])
             boundary = np.moveaxis(state[4 : 4 + d, 0:d], 2, 0)
             dboundary = np.moveaxis(state[4 : 4 + d, 4 : 4 + d], 2, 0)
             det_scaled[part] = np.linalg.det(boundary)
-            log_derivative[part] = _log_derivative(boundary, dboundary)
+            log_derivative[part] = _log_derivative(boundary, dboundary) + shift
         return DeterminantValues(s, det_scaled, log_scale, log_derivative)
 
     def boundary_matrix(self, s: complex) -> tuple[np.ndarray, np.ndarray]:
@@ -387,8 +449,34 @@ class TransferSystem:
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
         group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
         k = s.shape[0]
-        state, _, before, factors = self._propagate(s, group, record=True, derivative=False)
         d = self._dofs
+        if self._kernel is not None:
+            circular = np.empty((k, self.station_count, 4), dtype=complex)
+            for first in range(0, k, MODE_SHAPE_CHUNK):  # bounds the recorded states
+                part = slice(first, min(first + MODE_SHAPE_CHUNK, k))
+                circular[part] = self._kernel.circular_mode_shapes(
+                    self._fields_internal,
+                    self._coefficients_re,
+                    self._coefficients_im,
+                    s[part],
+                    np.zeros(part.stop - part.start, dtype=np.int64) if group is None else group[part],
+                    QR_STRIDE,
+                    GROWTH_LIMIT,
+                    d,
+                )
+        else:
+            circular = self._circular_mode_shapes(s, group)
+        shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
+        largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
+        fallback = np.max(np.abs(shapes), axis=(1, 2))
+        largest = np.where(largest > 0, largest, fallback)
+        return shapes / largest[:, None, None]
+
+    def _circular_mode_shapes(self, s: np.ndarray, group: np.ndarray | None) -> np.ndarray:
+        """The numpy chain's mode shapes in internal circular components, (K, N, 4)."""
+        k = s.shape[0]
+        d = self._dofs
+        state, _, _, before, factors = self._propagate(s, group, record=True, derivative=False)
         boundary = np.moveaxis(state[4 : 4 + d, 0:d], 2, 0)
         _, _, vh = np.linalg.svd(boundary)
         c = np.zeros((k, 4), dtype=complex)
@@ -403,17 +491,24 @@ class TransferSystem:
             end = m + 1
             if m >= 0:
                 r = np.moveaxis(factors[m], 2, 0)  # (K, 4, 4)
-                c = np.linalg.solve(r, c[:, :, None])[:, :, 0]
-                c = c / np.max(np.abs(c), axis=1, keepdims=True)
-        shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
-        largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
-        fallback = np.max(np.abs(shapes), axis=(1, 2))
-        largest = np.where(largest > 0, largest, fallback)
-        return shapes / largest[:, None, None]
+                c = np.linalg.solve(r, c[:, :, None])[:, :, 0]  # not rescaled: that would break the shape
+        return circular
 
     def mode_shape(self, s: complex) -> np.ndarray:
         """Mode shape at one root, shape (N, 4); see :meth:`mode_shapes`."""
         return self.mode_shapes(np.array([s]))[0]
+
+
+@lru_cache(maxsize=1)
+def _kernel_module():
+    """:mod:`asymrotor_cli.transfer_kernel` when its compiled code can run, else None.
+
+    Imported on first use: numba takes a few tenths of a second to import,
+    which commands that solve nothing should not pay.
+    """
+    from . import transfer_kernel
+
+    return transfer_kernel if transfer_kernel.available() else None
 
 
 def _gain_values(coefficients: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -501,6 +596,36 @@ def _orthonormalise(state: np.ndarray) -> np.ndarray:
     return r
 
 
+def _project_out(state: np.ndarray) -> np.ndarray:
+    """Take the span of ``Q`` out of the normalised derivative columns; return its trace.
+
+    After :func:`_orthonormalise` the state is ``[Q | W]`` with ``W = dZ R^-1
+    = Q' + Q R' R^-1``.  The second term is exact but, as the similarity
+    transforms ``R (.) R^-1`` of later normalisations pile up, it grows like
+    the ratio of the fastest to the slowest growing column: in long chains
+    with strong growth per station (heavy stations on short stiff fields at
+    high frequency) to 1e16 and more, and ``trace(T^-1 T')`` then loses
+    everything to cancellation.  Its only effect on ``Delta'/Delta`` is
+    ``trace X`` for ``X = Q^H W`` (a part ``Z X`` of the derivative adds
+    ``trace X`` and is carried unchanged by similarity), so ``W -> W - Q X``
+    (applied twice, for orthogonality to rounding) and ``trace X`` is added
+    to the log-derivative instead.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``trace X`` for each trial value, shape (K,).
+    """
+    q = state[:, 0:4]
+    w = state[:, 4:8]
+    trace = np.zeros(state.shape[2], dtype=complex)
+    for _ in range(2):
+        x = np.einsum("aqk,ajk->qjk", q.conj(), w)  # (4, 4, K)
+        w -= np.einsum("aqk,qjk->ajk", q, x)
+        trace += np.einsum("jjk->k", x)
+    return trace
+
+
 @lru_cache(maxsize=16)
 def _scaled_fields(model: RotorModel) -> tuple[np.ndarray, float, float]:
     """Scaled field matrices of a model (independent of S and speed)."""
@@ -528,7 +653,7 @@ def _scaling(length_scale: float, stiffness_scale: float) -> np.ndarray:
     return np.array([1 / lc, 1 / lc, 1.0, 1.0, lc / eic, lc / eic, lc**2 / eic, lc**2 / eic])
 
 
-def transfer_system(model: RotorModel, speed: float | np.ndarray) -> TransferSystem:
+def transfer_system(model: RotorModel, speed: float | np.ndarray, compiled: bool = True) -> TransferSystem:
     """The scaled transfer chain of a rotor at one or several running speeds.
 
     Parameters
@@ -539,6 +664,8 @@ def transfer_system(model: RotorModel, speed: float | np.ndarray) -> TransferSys
         Running speed(s) Omega [rad/s].  With several speeds, pass
         ``group`` (the speed index of each trial value) to
         :meth:`TransferSystem.evaluate`.
+    compiled : bool, optional
+        Use the compiled chain where it applies (see :class:`TransferSystem`).
 
     Returns
     -------
@@ -550,4 +677,4 @@ def transfer_system(model: RotorModel, speed: float | np.ndarray) -> TransferSys
     # V_scaled = V lc^2/EIc and u = lc u_scaled, so Dt scales by lc^3/EIc; M by lc/EIc.
     polynomials[:, :, 0:2] *= lc**3 / eic
     polynomials[:, :, 2:4] *= lc / eic
-    return TransferSystem(fields, polynomials, speeds)
+    return TransferSystem(fields, polynomials, speeds, compiled=compiled)

@@ -142,9 +142,20 @@ class _SeededDraws(_Draws):
 
 
 def build_rotor(
-    source: _Draws, min_stations: int = 3, max_stations: int = 12, symmetric_shaft: bool = False
+    source: _Draws,
+    min_stations: int = 3,
+    max_stations: int = 12,
+    symmetric_shaft: bool = False,
+    aligned_axes: bool = False,
 ) -> RotorModel:
-    """A random valid rotor (see :func:`rotors` for the ranges)."""
+    """A random valid rotor (see :func:`rotors` for the ranges).
+
+    With ``aligned_axes`` every section's principal axes are at 0 or pi/2 (as
+    in a rotor with flats or slots all in one plane), which keeps the field
+    matrices real in circular components: the compiled chain of
+    :mod:`asymrotor_cli.transfer_kernel` evaluates such rotors, the numpy
+    chain the others.
+    """
     unit = source.unit
     n = source.integer(min_stations, max_stations)
     lengths = [0.04 + 0.36 * unit() for _ in range(n - 1)]
@@ -166,7 +177,8 @@ def build_rotor(
         strong = math.pi * diameter**4 / 64
         weak = strong if symmetric_shaft else strong * (0.4 + 0.6 * unit())
         kappa = math.inf if source.flag() else 0.5 + 0.5 * unit()
-        angle = math.pi * (2 * unit() - 1)
+        turn = unit()
+        angle = math.pi / 2 * (turn > 0.5) if aligned_axes else math.pi * (2 * turn - 1)
         first, second = (weak, strong) if source.flag() else (strong, weak)
         fields.append(Field(lengths[i], e, e / 2.6, area, first, second, kappa, angle, f"f{i}"))
     count = source.integer(1, min(3, n))
@@ -193,7 +205,9 @@ def build_rotor(
 
 
 @st.composite
-def rotors(draw, min_stations: int = 3, max_stations: int = 12, symmetric_shaft: bool = False) -> RotorModel:
+def rotors(
+    draw, min_stations: int = 3, max_stations: int = 12, symmetric_shaft: bool = False, aligned_axes: bool = False
+) -> RotorModel:
     """Hypothesis strategy: a random valid rotor.
 
     Stations have mass 0.2-40 kg, transverse inertia m r^2 with r 5-150 mm and
@@ -207,7 +221,7 @@ def rotors(draw, min_stations: int = 3, max_stations: int = 12, symmetric_shaft:
     the rotor has no rigid pivot mode at S = 0) angular stiffness of
     k x (1-10 cm)^2 with some angular damping and cross-stiffness.
     """
-    return build_rotor(_HypothesisDraws(draw), min_stations, max_stations, symmetric_shaft)
+    return build_rotor(_HypothesisDraws(draw), min_stations, max_stations, symmetric_shaft, aligned_axes)
 
 
 def seeded_rotor(seed: int, **options) -> RotorModel:

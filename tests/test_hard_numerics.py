@@ -555,15 +555,29 @@ def test_a_search_missing_some_roots_is_reported() -> None:
 
 
 def test_a_region_cut_through_a_root_is_not_certified() -> None:
-    """A root exactly on the boundary: the count cannot be trusted and the result must not be complete."""
+    """A root exactly on the boundary: incomplete, or complete and consistent with where the root is.
+
+    The boundary is put at the imaginary part of a transfer-matrix root, so
+    which side the root is on is a question of the last bit: the dense value
+    of this one lies 3e-13 rad/s (6e-16 relative) above.  A complete result
+    is acceptable only if every root strictly inside (by more than 1e-9 of
+    the region's size) is found, and every root found is a dense root and
+    no farther outside than that (the boundary root itself may come out on
+    either side by an ulp: it did, 1.1e-13 above, in session 3).
+    """
     model = flexible_rotor(stations=12)
     roots = find_roots(model, 0.0, region=REGION).values
     target = roots[np.argmax(roots.imag > 100.0)]
     region = SearchRegion(max_imag=float(target.imag), min_real=-2500.0, max_real=2500.0)
     found = find_roots(model, 0.0, region=region)
     if found.complete:
-        # acceptable only if the boundary root was resolved and counted consistently
-        expected = dense_in(model, 0.0, region)
-        assert rr.match_roots(found.values, expected) < 1e-6
+        margin = 1e-9 * region.size
+        dense = dense_in(model, 0.0, SearchRegion(region.max_imag + margin, region.min_real, region.max_real))
+        inside = dense[dense.imag < region.max_imag - margin]
+        for value in inside:
+            assert np.min(np.abs(found.values - value)) < 1e-6 * abs(value), (value, found.values)
+        for value in found.values:
+            assert np.min(np.abs(dense - value)) < 1e-6 * abs(value), (value, dense)
+            assert value.imag <= region.max_imag + margin
     else:
         assert found.warnings

@@ -55,7 +55,9 @@ from hypothesis import strategies as st
 
 import random_rotors as rr
 from asymrotor_cli.dense import dense_roots
+from asymrotor_cli import transfer_kernel
 from asymrotor_cli.roots import REAL_TOLERANCE, RootSet, SearchRegion, find_roots
+from asymrotor_cli.transfer import transfer_system
 
 RELATIVE = 1e-8
 EXAMPLES = int(os.environ.get("ASYMROTOR_PROPERTY_EXAMPLES", "60"))
@@ -142,6 +144,18 @@ def test_transfer_roots_equal_dense_roots(case) -> None:
     check_against("tmm = dense", found, dense_in(model, speed, region), region, rr.spectrum_floor(model, speed))
 
 
+@PROPERTY
+@given(rr.cases(aligned_axes=True))
+def test_transfer_roots_equal_dense_roots_with_aligned_axes(case) -> None:
+    """As above, on rotors whose sections' axes are all at 0 or pi/2: the compiled chain."""
+    model, speed, region = case
+    assume(region is not None)
+    assert transfer_system(model, speed).compiled == transfer_kernel.available()
+    found = find_roots(model, speed, region=region)
+    check_against("tmm = dense, aligned axes", found, dense_in(model, speed, region), region,
+                  rr.spectrum_floor(model, speed))
+
+
 @settings(PROPERTY, max_examples=max(5, EXAMPLES // 2))
 @given(rr.cases(reach="wide"))
 def test_transfer_roots_equal_dense_roots_up_to_the_highest_modes(case) -> None:
@@ -168,6 +182,17 @@ def test_transfer_roots_equal_dense_roots_up_to_the_highest_modes(case) -> None:
         uncertain = float(np.max(plain * np.maximum(np.abs(expected), floor), initial=0.0))
         if abs(expected.real.max()) > uncertain:
             assert (found.max_real > 0) == (expected.real.max() > 0), (found.max_real, expected.real.max())
+
+
+@settings(PROPERTY, max_examples=max(5, EXAMPLES // 4))
+@given(rr.cases(reach="wide", aligned_axes=True))
+def test_highest_modes_with_aligned_axes(case) -> None:
+    """The wide-region check on rotors the compiled chain evaluates."""
+    model, speed, region = case
+    assume(region is not None)
+    found = find_roots(model, speed, region=region)
+    check_against("tmm = dense, wide region, aligned axes", found, dense_in(model, speed, region), region,
+                  rr.spectrum_floor(model, speed))
 
 
 @PROPERTY

@@ -18,6 +18,7 @@ References
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -209,3 +210,42 @@ def test_polished_roots_from_a_nearby_speed_are_the_dense_roots() -> None:
         assert gap <= 1e-8 * abs(value)
     # distinct roots: deflation keeps two starting points off the same root
     assert len(set(np.round(values, 6))) == len(values)
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_mode_shapes_equal_the_dense_eigenvectors(compiled: bool) -> None:
+    """Transfer-matrix mode shapes are the dense formulation's eigenvectors, to 1e-8.
+
+    ``rotors/config1.yaml`` (109 stations: the chain is normalised several
+    times along the rotor) at 6000 rpm, every root up to 3000 rad/s; the
+    translations are compared after scaling each shape to unit norm with the
+    phase of the dense one, and so is the forward fraction of each root.
+    Until session 3 each segment between two normalisations came out with a
+    different scale (the back-substitution rescaled its coefficients at every
+    normalisation): shapes off by 0.7 in this norm, forward fractions by up to
+    0.11 (for example 0.0022 against the dense 0.0042 for the root near
+    -21.4 + 1715.5i).
+    """
+    from asymrotor_cli.dense import dense_eigen
+    from asymrotor_cli.roots import classify_root
+    from asymrotor_cli.rotorfile import load_rotor
+    from asymrotor_cli.transfer import _scaled_fields
+
+    model = load_rotor(Path(__file__).resolve().parents[1] / "rotors" / "config1.yaml")
+    speed = 6000 * 2 * math.pi / 60
+    values, vectors = dense_eigen(model, speed)
+    keep = (values.imag >= 0) & (np.abs(values) < 3000.0)
+    assert np.count_nonzero(keep) >= 6
+    system = transfer_system(model, speed, compiled=compiled)
+    assert system.compiled == compiled
+    shapes = system.mode_shapes(values[keep])
+    length_scale = _scaled_fields(model)[1]
+    for value, vector, shape in zip(values[keep], vectors[:, keep].T, shapes):
+        dense = vector.reshape(-1, 4)[:, 0:2]
+        transfer = shape[:, 0:2] * length_scale  # scaled translations to metres (any common factor would do)
+        dense, transfer = dense / np.linalg.norm(dense), transfer / np.linalg.norm(transfer)
+        phase = np.vdot(transfer.ravel(), dense.ravel())
+        assert np.linalg.norm(transfer * phase / abs(phase) - dense) < 1e-8, value
+        _, fraction_dense = classify_root(complex(value), dense, speed)
+        _, fraction_transfer = classify_root(complex(value), transfer, speed)
+        assert fraction_transfer == pytest.approx(fraction_dense, abs=1e-9), value
