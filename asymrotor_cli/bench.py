@@ -15,6 +15,10 @@ noisy machine; absolute times are for orientation only.
 4. Peak memory of the largest eigen-solve by each method.
 5. A 40-diameter ``diameter-scan`` of ``rotors/config3.yaml`` as a whole
    process, with the default number of workers and with one.
+6. The compiled chain (:mod:`asymrotor_cli.transfer_kernel`): the sweep of
+   figure 1 by the numpy chain in a process with ``ASYMROTOR_KERNEL=numpy``,
+   and the cost of the first call of a process, compiling (empty numba cache)
+   and loading the cached code.
 """
 
 from __future__ import annotations
@@ -113,6 +117,16 @@ def config3_model(max_field_length: str | None = None) -> RotorModel:
         return load_rotor(path)
     data = set_parameter(read_rotor_document(path).data, "analysis.max_field_length", max_field_length)
     return model_from_data(data, str(path))
+
+
+def _numba_version() -> str:
+    from . import transfer_kernel
+
+    if not transfer_kernel.available():
+        return "compiled chain off (numba missing or ASYMROTOR_KERNEL=numpy)"
+    import numba
+
+    return f"numba {numba.__version__}"
 
 
 def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> dict:
@@ -222,6 +236,55 @@ def scan_benchmark(count: int) -> dict:
     return out
 
 
+def _subprocess_json(code: str, environment: dict[str, str]) -> dict:
+    import json
+
+    result = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True, cwd=ROOT,
+        env={**os.environ, **environment},
+    )
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def numpy_chain_benchmark(speed_count: int, max_field_length: str | None) -> dict:
+    """Figure 6a: the sweep of figure 1 by the numpy chain (own process, ``ASYMROTOR_KERNEL=numpy``)."""
+    code = (
+        "import json; from asymrotor_cli.bench import sweep_time;"
+        f"print(json.dumps(sweep_time({speed_count}, {max_field_length!r})))"
+    )
+    return _subprocess_json(code, {"ASYMROTOR_KERNEL": "numpy"})
+
+
+def sweep_time(speed_count: int, max_field_length: str | None = None) -> dict:
+    """Best of three CPU times of the transfer-matrix sweep of figure 1 in this process."""
+    from .transfer import transfer_system
+
+    model = config3_model(max_field_length)
+    lo, hi = model.speed_range or (4000 * RPM, 14000 * RPM)
+    speeds = np.linspace(lo, hi, speed_count)
+    regions = [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
+    elapsed, _ = _timed(lambda: find_roots_series(model, speeds, regions=regions), repeats=3)
+    return {"tmm_s": elapsed, "compiled": transfer_system(model, lo).compiled}
+
+
+def first_call_benchmark() -> dict:
+    """Figure 6b: import and first evaluation in a fresh process, compiling and from the cache."""
+    import tempfile
+
+    code = (
+        "import json, time; t0 = time.perf_counter(); import numpy as np;"
+        "from asymrotor_cli.bench import config3_model; from asymrotor_cli.transfer import transfer_system;"
+        "system = transfer_system(config3_model(), 900.0); t1 = time.perf_counter();"
+        "system.evaluate(np.array([1000j])); system.mode_shapes(np.array([1000j])); t2 = time.perf_counter();"
+        "print(json.dumps({'compiled': system.compiled, 'first_call_s': t2 - t1}))"
+    )
+    out = {}
+    with tempfile.TemporaryDirectory() as folder:
+        out["compiling"] = _subprocess_json(code, {"NUMBA_CACHE_DIR": folder})
+        out["from the cache"] = _subprocess_json(code, {"NUMBA_CACHE_DIR": folder})
+    return out
+
+
 def _format(figures: dict) -> str:
     lines = [
         "# Performance",
@@ -295,6 +358,29 @@ def _format(figures: dict) -> str:
         f"| default (`-j` = CPUs, at most 4) | {scan['default jobs']['wall_s']:.2f} | {scan['default jobs']['cpu_s']:.2f} |",
         f"| `-j 1` | {scan['one job']['wall_s']:.2f} | {scan['one job']['cpu_s']:.2f} |",
         "",
+        "## 6. The compiled chain",
+        "",
+        "The sweeps of figure 1 by the numpy chain (`ASYMROTOR_KERNEL=numpy`, its own process, best",
+        "of three), beside the compiled chain's times from figure 1:",
+        "",
+        "| mesh | stations | compiled [s] | numpy chain [s] | numpy / compiled |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for row, numpy_row in zip(figures["sweeps"], figures["numpy_chain"]):
+        lines.append(
+            f"| {row['mesh']} | {row['stations']} | {row['tmm_s']:.3f} | {numpy_row['tmm_s']:.3f} | "
+            f"{numpy_row['tmm_s'] / row['tmm_s']:.1f} |"
+        )
+    first = figures["first_call"]
+    lines += [
+        "",
+        "First evaluation and mode shape of a fresh process (config3; wall time, after the imports):",
+        "",
+        "| numba cache | first call [s] |",
+        "| --- | --- |",
+        f"| empty (the first run after installation compiles) | {first['compiling']['first_call_s']:.2f} |",
+        f"| filled (every later process) | {first['from the cache']['first_call_s']:.2f} |",
+        "",
     ]
     return "\n".join(lines)
 
@@ -307,7 +393,7 @@ def main(argv: list[str] | None = None) -> int:
     quick = args.quick
     figures = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"numpy {np.__version__}",
+        f"numpy {np.__version__}, {_numba_version()}",
         "sweeps": [sweep_benchmark(5 if quick else 200), sweep_benchmark(5 if quick else 200, "3 cm")],
     }
     sizes = [10, 30] if quick else [10, 30, 100, 300, 1000]
@@ -318,6 +404,10 @@ def main(argv: list[str] | None = None) -> int:
     dense_sizes = [r["stations"] for r in figures["scaling"] if "dense_s" in r]
     figures["memory"] = memory_benchmark(sizes[-1], max(dense_sizes))
     figures["scan"] = scan_benchmark(3 if quick else 40)
+    figures["numpy_chain"] = [
+        numpy_chain_benchmark(5 if quick else 200, mesh) for mesh in (None, "3 cm")
+    ]
+    figures["first_call"] = first_call_benchmark()
     text = _format(figures)
     print(text)
     if args.write:

@@ -14,8 +14,8 @@ Numerics
 * The state is scaled to dimensionless form with a characteristic length and
   bending stiffness, so that displacements, slopes, moments and shears are of
   comparable size.
-* The four propagated columns are re-orthonormalised (QR) after at most
-  ``QR_STRIDE`` stations, and as soon as one has grown past ``GROWTH_LIMIT``;
+* The four propagated columns are re-orthonormalised (QR) as soon as one has
+  grown past ``GROWTH_LIMIT``, and after at most ``QR_STRIDE`` stations;
   the discarded triangular factors only multiply ``Delta`` by a known nonzero
   constant, accumulated as ``log_scale``.  This keeps long chains from
   overflowing and from losing the determinant to cancellation.
@@ -55,14 +55,18 @@ __all__ = [
 JROT = np.array([[0.0, -1.0], [1.0, 0.0]])
 _I2 = np.eye(2)
 
-#: Re-orthonormalise the propagated columns after at most this many stations,
-QR_STRIDE = 24
-#: and as soon as one of them has grown past this norm (they have unit norm
-#: after each normalisation).  With growth unchecked, a long chain's columns
-#: line up with the fastest-growing solution and the determinant is lost to
-#: cancellation (40 random stations, fixed stride 24: log |Delta| wrong by
-#: order one; see tests/test_transfer_kernel.py).
+#: Re-orthonormalise the propagated columns as soon as one of them has grown
+#: past this norm (they have unit norm after each normalisation).  With
+#: growth unchecked, a long chain's columns line up with the fastest-growing
+#: solution and the determinant is lost to cancellation (40 random stations,
+#: the fixed stride of 24 used until session 3: log |Delta| wrong by order
+#: one; see tests/test_transfer_kernel.py).  1e2 keeps log |Delta| and the
+#: log-derivative within 1e-11 of normalising after every station on such
+#: rotors (1e3: 1.8e-10).
 GROWTH_LIMIT = 1e2
+#: ... and after at most this many stations whatever the growth (a guard: on
+#: the bundled and random rotors the growth limit alone gives the same values).
+QR_STRIDE = 64
 #: Roots whose mode shapes the compiled chain records at a time (bounds memory).
 MODE_SHAPE_CHUNK = 64
 #: Stations per block when building batched station matrices (bounds memory).
@@ -608,8 +612,8 @@ def _project_out(state: np.ndarray) -> np.ndarray:
     everything to cancellation.  Its only effect on ``Delta'/Delta`` is
     ``trace X`` for ``X = Q^H W`` (a part ``Z X`` of the derivative adds
     ``trace X`` and is carried unchanged by similarity), so ``W -> W - Q X``
-    (applied twice, for orthogonality to rounding) and ``trace X`` is added
-    to the log-derivative instead.
+    and ``trace X`` is added to the log-derivative instead (once is enough:
+    what rounding leaves along ``Q`` is removed at the next normalisation).
 
     Returns
     -------
@@ -619,10 +623,9 @@ def _project_out(state: np.ndarray) -> np.ndarray:
     q = state[:, 0:4]
     w = state[:, 4:8]
     trace = np.zeros(state.shape[2], dtype=complex)
-    for _ in range(2):
-        x = np.einsum("aqk,ajk->qjk", q.conj(), w)  # (4, 4, K)
-        w -= np.einsum("aqk,qjk->ajk", q, x)
-        trace += np.einsum("jjk->k", x)
+    x = np.einsum("aqk,ajk->qjk", q.conj(), w)  # (4, 4, K)
+    w -= np.einsum("aqk,qjk->ajk", q, x)
+    trace += np.einsum("jjk->k", x)
     return trace
 
 

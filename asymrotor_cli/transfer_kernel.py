@@ -5,11 +5,11 @@ time carrying the state ``[Z | dZ]`` (8 rows, 8 columns, K trial values)
 through the stations and fields.  In numpy that is five array operations per
 station, each a pass over the whole state; with the few dozen trial values a
 root search evaluates at a time, the per-call overhead and the memory traffic
-dominate.  This module does the same arithmetic in one compiled pass per
-station: the station's gains and the field's product are applied to each
-column while it is in registers, exploiting the fixed pattern of nonzeros of a
-field matrix in the internal circular components (``FIELD_PATTERN``: 28 of 64
-entries).
+dominate.  This module does the same arithmetic compiled, ``LANES`` trial
+values at a time so that the state stays in the first-level cache, with
+loops over the lanes that LLVM vectorises, and with only the 28 of 64 entries
+of a field matrix that can be nonzero in the internal circular components
+(``FIELD_PATTERN``).
 
 It is used only when every field matrix is real in circular components (no
 section with principal axes turned against the rotor-fixed axes) and fits the
@@ -18,14 +18,21 @@ set, the numpy implementation in :mod:`asymrotor_cli.transfer` runs.  The two
 agree to rounding (``tests/test_transfer_kernel.py``).
 
 The compiled code is cached on disk (numba ``cache=True``): the first call
-after installation compiles for a few seconds, later processes load it in a
-fraction of a second.
+after installation compiles for several seconds, later processes load it in
+a fraction of a second.
 
 Numerics are those of the numpy path (see :mod:`asymrotor_cli.transfer`):
 modified Gram-Schmidt applied twice re-orthonormalises the four columns ``Z``
-every ``stride`` stations, ``dZ`` is right-multiplied by the inverse of the
-same triangular factor, and the logs of its (real, positive) diagonal are
-accumulated.
+when they have grown past a limit (or after a maximum number of stations),
+``dZ`` is right-multiplied by the inverse of the same triangular factor and
+its part along ``Z`` taken out into a log-derivative shift, and the logs of
+the factor's (real, positive) diagonal are accumulated.
+
+Loops over the lanes take their trip count from an array's shape at run
+time: with the constant ``LANES`` LLVM unrolls them into scalar code instead
+of vectorising (measured).  The state is held as one array per buffer
+(real and imaginary parts stacked) so that LLVM's run-time alias checks stay
+within its limits.
 """
 
 from __future__ import annotations
@@ -82,10 +89,15 @@ def fits_pattern(fields_internal: np.ndarray) -> bool:
 
 
 @_jit
-def _gains(coefficients_re, coefficients_im, station, s_re, s_im, group, g_re, g_im, dg_re, dg_im):
-    """Row gains ``c0 + c1 S + c2 S^2`` of one station and their S-derivatives, (4, LANES)."""
+def _gains(coefficients_re, coefficients_im, station, s_re, s_im, group, g):
+    """Row gains ``c0 + c1 S + c2 S^2`` of one station and their S-derivatives.
+
+    ``g`` (4, 4, LANES): real and imaginary parts of the gains, then of their
+    derivatives, by row.
+    """
+    lanes = g.shape[2]  # a run-time trip count: LLVM vectorises the loops over it
     for row in range(4):
-        for k in range(LANES):
+        for k in range(lanes):
             p = group[k]
             c1_re = coefficients_re[1, station, row, p]
             c1_im = coefficients_im[1, station, row, p]
@@ -95,162 +107,147 @@ def _gains(coefficients_re, coefficients_im, station, s_re, s_im, group, g_re, g
             c2s_im = c2_re * s_im[k] + c2_im * s_re[k]
             t_re = c2s_re + c1_re
             t_im = c2s_im + c1_im
-            g_re[row, k] = t_re * s_re[k] - t_im * s_im[k] + coefficients_re[0, station, row, p]
-            g_im[row, k] = t_re * s_im[k] + t_im * s_re[k] + coefficients_im[0, station, row, p]
-            dg_re[row, k] = 2.0 * c2s_re + c1_re
-            dg_im[row, k] = 2.0 * c2s_im + c1_im
+            g[0, row, k] = t_re * s_re[k] - t_im * s_im[k] + coefficients_re[0, station, row, p]
+            g[1, row, k] = t_re * s_im[k] + t_im * s_re[k] + coefficients_im[0, station, row, p]
+            g[2, row, k] = 2.0 * c2s_re + c1_re
+            g[3, row, k] = 2.0 * c2s_im + c1_im
 
 
 @_jit
-def _station_and_field(fields, station, last, columns, x_re, x_im, y_re, y_im, g_re, g_im, dg_re, dg_im, growth):
-    """Station ``station`` on the state x; then field ``station`` from x into y.
+def _station(columns, x, g):
+    """Station on the state x, in place: (V, M) += gain (u, w); dZ also += dgain Z.
 
-    At the last station (no field follows) the result stays in x.  Columns
-    4-7 (``dZ``, when ``columns`` is 8) also receive ``dgain * Z`` from
-    columns 0-3 of x, which the field writes only to y, so they are read
-    unchanged.  ``growth[k]`` receives the largest squared norm of the four
-    columns ``Z`` after the field.
+    Every loop is a short loop over the lanes, which LLVM vectorises.
     """
-    for k in range(LANES):
-        growth[k] = 0.0
-    with_field = station < last
-    f00 = f02 = f04 = f05 = f06 = f07 = 0.0
-    f11 = f13 = f14 = f15 = f16 = f17 = 0.0
-    f22 = f24 = f25 = f26 = f27 = 0.0
-    f33 = f34 = f35 = f36 = f37 = 0.0
-    f44 = f55 = f64 = f66 = f75 = f77 = 0.0
-    if with_field:
-        f = fields[station]
-        f00, f02, f04, f05, f06, f07 = f[0, 0], f[0, 2], f[0, 4], f[0, 5], f[0, 6], f[0, 7]
-        f11, f13, f14, f15, f16, f17 = f[1, 1], f[1, 3], f[1, 4], f[1, 5], f[1, 6], f[1, 7]
-        f22, f24, f25, f26, f27 = f[2, 2], f[2, 4], f[2, 5], f[2, 6], f[2, 7]
-        f33, f34, f35, f36, f37 = f[3, 3], f[3, 4], f[3, 5], f[3, 6], f[3, 7]
-        f44, f55, f64, f66, f75, f77 = f[4, 4], f[5, 5], f[6, 4], f[6, 6], f[7, 5], f[7, 7]
+    lanes = x.shape[3]  # a run-time trip count: LLVM vectorises the loops over it
     for column in range(columns):
-        derivative_column = column >= 4
-        for k in range(LANES):
-            # station: (V, M) += gain (u, w)
-            u0r, u0i = x_re[0, column, k], x_im[0, column, k]
-            u1r, u1i = x_re[1, column, k], x_im[1, column, k]
-            w0r, w0i = x_re[2, column, k], x_im[2, column, k]
-            w1r, w1i = x_re[3, column, k], x_im[3, column, k]
-            v0r = x_re[4, column, k] + g_re[0, k] * u0r - g_im[0, k] * u0i
-            v0i = x_im[4, column, k] + g_re[0, k] * u0i + g_im[0, k] * u0r
-            v1r = x_re[5, column, k] + g_re[1, k] * u1r - g_im[1, k] * u1i
-            v1i = x_im[5, column, k] + g_re[1, k] * u1i + g_im[1, k] * u1r
-            m0r = x_re[6, column, k] + g_re[2, k] * w0r - g_im[2, k] * w0i
-            m0i = x_im[6, column, k] + g_re[2, k] * w0i + g_im[2, k] * w0r
-            m1r = x_re[7, column, k] + g_re[3, k] * w1r - g_im[3, k] * w1i
-            m1i = x_im[7, column, k] + g_re[3, k] * w1i + g_im[3, k] * w1r
-            if derivative_column:
-                # dZ also gets dgain (u, w) of the matching column of Z
-                z = column - 4
-                zr, zi = x_re[0, z, k], x_im[0, z, k]
-                v0r += dg_re[0, k] * zr - dg_im[0, k] * zi
-                v0i += dg_re[0, k] * zi + dg_im[0, k] * zr
-                zr, zi = x_re[1, z, k], x_im[1, z, k]
-                v1r += dg_re[1, k] * zr - dg_im[1, k] * zi
-                v1i += dg_re[1, k] * zi + dg_im[1, k] * zr
-                zr, zi = x_re[2, z, k], x_im[2, z, k]
-                m0r += dg_re[2, k] * zr - dg_im[2, k] * zi
-                m0i += dg_re[2, k] * zi + dg_im[2, k] * zr
-                zr, zi = x_re[3, z, k], x_im[3, z, k]
-                m1r += dg_re[3, k] * zr - dg_im[3, k] * zi
-                m1i += dg_re[3, k] * zi + dg_im[3, k] * zr
-            if with_field:
-                y_re[0, column, k] = f00 * u0r + f02 * w0r + f04 * v0r + f05 * v1r + f06 * m0r + f07 * m1r
-                y_im[0, column, k] = f00 * u0i + f02 * w0i + f04 * v0i + f05 * v1i + f06 * m0i + f07 * m1i
-                y_re[1, column, k] = f11 * u1r + f13 * w1r + f14 * v0r + f15 * v1r + f16 * m0r + f17 * m1r
-                y_im[1, column, k] = f11 * u1i + f13 * w1i + f14 * v0i + f15 * v1i + f16 * m0i + f17 * m1i
-                y_re[2, column, k] = f22 * w0r + f24 * v0r + f25 * v1r + f26 * m0r + f27 * m1r
-                y_im[2, column, k] = f22 * w0i + f24 * v0i + f25 * v1i + f26 * m0i + f27 * m1i
-                y_re[3, column, k] = f33 * w1r + f34 * v0r + f35 * v1r + f36 * m0r + f37 * m1r
-                y_im[3, column, k] = f33 * w1i + f34 * v0i + f35 * v1i + f36 * m0i + f37 * m1i
-                y_re[4, column, k] = f44 * v0r
-                y_im[4, column, k] = f44 * v0i
-                y_re[5, column, k] = f55 * v1r
-                y_im[5, column, k] = f55 * v1i
-                y_re[6, column, k] = f64 * v0r + f66 * m0r
-                y_im[6, column, k] = f64 * v0i + f66 * m0i
-                y_re[7, column, k] = f75 * v1r + f77 * m1r
-                y_im[7, column, k] = f75 * v1i + f77 * m1i
-                if not derivative_column:
-                    norm = 0.0
-                    for row in range(8):
-                        norm += y_re[row, column, k] * y_re[row, column, k] + y_im[row, column, k] * y_im[row, column, k]
-                    growth[k] = max(growth[k], norm)
-            else:
-                x_re[4, column, k], x_im[4, column, k] = v0r, v0i
-                x_re[5, column, k], x_im[5, column, k] = v1r, v1i
-                x_re[6, column, k], x_im[6, column, k] = m0r, m0i
-                x_re[7, column, k], x_im[7, column, k] = m1r, m1i
+        for row in range(4):
+            for k in range(lanes):
+                ur, ui = x[0, row, column, k], x[1, row, column, k]
+                x[0, 4 + row, column, k] += g[0, row, k] * ur - g[1, row, k] * ui
+                x[1, 4 + row, column, k] += g[0, row, k] * ui + g[1, row, k] * ur
+            if column >= 4:
+                for k in range(lanes):
+                    zr, zi = x[0, row, column - 4, k], x[1, row, column - 4, k]
+                    x[0, 4 + row, column, k] += g[2, row, k] * zr - g[3, row, k] * zi
+                    x[1, 4 + row, column, k] += g[2, row, k] * zi + g[3, row, k] * zr
 
 
 @_jit
-def _orthonormalise(columns, x_re, x_im, r_re, r_im, log_scale, shift_re, shift_im):
+def _field(fields, station, columns, x, y, growth):
+    """Field ``station`` from x into y; ``growth[k]``: sum of the squared norms of the columns ``Z`` after it.
+
+    Only the entries of ``FIELD_PATTERN`` are used: displacements (rows 0,
+    1) from themselves, their slopes and all shears and moments; slopes
+    (2, 3) from themselves and all shears and moments; shears (4, 5) from
+    themselves; moments (6, 7) from themselves and their shear.
+    """
+    lanes = x.shape[3]  # a run-time trip count: LLVM vectorises the loops over it
+    f = fields[station]
+    for k in range(lanes):
+        growth[k] = 0.0
+    for column in range(columns):
+        for part in range(2):  # real and imaginary parts: the field is real
+            for row in range(2):  # u+-: own row, own slope, V+-, M+-
+                a, b = f[row, row], f[row, 2 + row]
+                c4, c5, c6, c7 = f[row, 4], f[row, 5], f[row, 6], f[row, 7]
+                for k in range(lanes):
+                    y[part, row, column, k] = (
+                        a * x[part, row, column, k] + b * x[part, 2 + row, column, k]
+                        + c4 * x[part, 4, column, k] + c5 * x[part, 5, column, k]
+                        + c6 * x[part, 6, column, k] + c7 * x[part, 7, column, k]
+                    )  # fmt: skip
+            for row in range(2, 4):  # w+-: own row, V+-, M+-
+                a = f[row, row]
+                c4, c5, c6, c7 = f[row, 4], f[row, 5], f[row, 6], f[row, 7]
+                for k in range(lanes):
+                    y[part, row, column, k] = (
+                        a * x[part, row, column, k]
+                        + c4 * x[part, 4, column, k] + c5 * x[part, 5, column, k]
+                        + c6 * x[part, 6, column, k] + c7 * x[part, 7, column, k]
+                    )  # fmt: skip
+            for row in range(4, 6):  # V+-: own row
+                a = f[row, row]
+                for k in range(lanes):
+                    y[part, row, column, k] = a * x[part, row, column, k]
+            for row in range(6, 8):  # M+-: own row, own shear
+                a, b = f[row, row], f[row, row - 2]
+                for k in range(lanes):
+                    y[part, row, column, k] = a * x[part, row, column, k] + b * x[part, row - 2, column, k]
+        if column < 4:
+            for row in range(8):
+                for k in range(lanes):
+                    growth[k] += y[0, row, column, k] * y[0, row, column, k] + y[1, row, column, k] * y[1, row, column, k]
+
+
+@_jit
+def _orthonormalise(columns, x, r, log_scale, shift):
     """Normalise the state; see :func:`asymrotor_cli.transfer._orthonormalise`.
 
     ``Z -> Q`` (modified Gram-Schmidt twice) and ``log_scale += log det R``;
     when ``columns`` is 8 also ``dZ -> W = dZ R^-1``, then ``W -> W - Q X``
-    with ``X = Q^H W`` (twice), adding ``trace X`` to ``shift``.
+    with ``X = Q^H W``, adding ``trace X`` to ``shift`` (2, lanes)
+    (:func:`asymrotor_cli.transfer._project_out`).  ``r`` receives R, (2, 4,
+    4, lanes).  Lanes are the outer loops here (measured faster than
+    vectorising over them).
     """
+    lanes = x.shape[3]
     for j in range(4):
         for i in range(4):
-            for k in range(LANES):
-                r_re[i, j, k] = 0.0
-                r_im[i, j, k] = 0.0
+            for k in range(lanes):
+                r[0, i, j, k] = 0.0
+                r[1, i, j, k] = 0.0
         for _ in range(2 if j else 0):
             for q in range(j):
-                for k in range(LANES):
+                for k in range(lanes):
                     c_re = 0.0
                     c_im = 0.0
                     for a in range(8):  # c = <q, v>
-                        c_re += x_re[a, q, k] * x_re[a, j, k] + x_im[a, q, k] * x_im[a, j, k]
-                        c_im += x_re[a, q, k] * x_im[a, j, k] - x_im[a, q, k] * x_re[a, j, k]
+                        c_re += x[0, a, q, k] * x[0, a, j, k] + x[1, a, q, k] * x[1, a, j, k]
+                        c_im += x[0, a, q, k] * x[1, a, j, k] - x[1, a, q, k] * x[0, a, j, k]
                     for a in range(8):  # v -= c q
-                        x_re[a, j, k] -= c_re * x_re[a, q, k] - c_im * x_im[a, q, k]
-                        x_im[a, j, k] -= c_re * x_im[a, q, k] + c_im * x_re[a, q, k]
-                    r_re[q, j, k] += c_re
-                    r_im[q, j, k] += c_im
-        for k in range(LANES):
+                        x[0, a, j, k] -= c_re * x[0, a, q, k] - c_im * x[1, a, q, k]
+                        x[1, a, j, k] -= c_re * x[1, a, q, k] + c_im * x[0, a, q, k]
+                    r[0, q, j, k] += c_re
+                    r[1, q, j, k] += c_im
+        for k in range(lanes):
             norm = 0.0
             for a in range(8):
-                norm += x_re[a, j, k] * x_re[a, j, k] + x_im[a, j, k] * x_im[a, j, k]
+                norm += x[0, a, j, k] * x[0, a, j, k] + x[1, a, j, k] * x[1, a, j, k]
             norm = np.sqrt(norm)
-            r_re[j, j, k] = norm
+            r[0, j, j, k] = norm
             inverse = 1.0 / norm
             for a in range(8):
-                x_re[a, j, k] *= inverse
-                x_im[a, j, k] *= inverse
+                x[0, a, j, k] *= inverse
+                x[1, a, j, k] *= inverse
             log_scale[k] += np.log(norm)
     for j in range(columns - 4):  # W R = dZ, column by column
         for q in range(j):
             for a in range(8):
-                for k in range(LANES):
-                    c_re, c_im = r_re[q, j, k], r_im[q, j, k]
-                    w_re, w_im = x_re[a, 4 + q, k], x_im[a, 4 + q, k]
-                    x_re[a, 4 + j, k] -= w_re * c_re - w_im * c_im
-                    x_im[a, 4 + j, k] -= w_re * c_im + w_im * c_re
+                for k in range(lanes):
+                    c_re, c_im = r[0, q, j, k], r[1, q, j, k]
+                    w_re, w_im = x[0, a, 4 + q, k], x[1, a, 4 + q, k]
+                    x[0, a, 4 + j, k] -= w_re * c_re - w_im * c_im
+                    x[1, a, 4 + j, k] -= w_re * c_im + w_im * c_re
         for a in range(8):
-            for k in range(LANES):
-                inverse = 1.0 / r_re[j, j, k]
-                x_re[a, 4 + j, k] *= inverse
-                x_im[a, 4 + j, k] *= inverse
+            for k in range(lanes):
+                inverse = 1.0 / r[0, j, j, k]
+                x[0, a, 4 + j, k] *= inverse
+                x[1, a, 4 + j, k] *= inverse
     for j in range(columns - 4):  # W -= Q (Q^H W), trace to the shift
-        for _ in range(2):
-            for q in range(4):
-                for k in range(LANES):
-                    c_re = 0.0
-                    c_im = 0.0
-                    for a in range(8):
-                        c_re += x_re[a, q, k] * x_re[a, 4 + j, k] + x_im[a, q, k] * x_im[a, 4 + j, k]
-                        c_im += x_re[a, q, k] * x_im[a, 4 + j, k] - x_im[a, q, k] * x_re[a, 4 + j, k]
-                    for a in range(8):
-                        x_re[a, 4 + j, k] -= c_re * x_re[a, q, k] - c_im * x_im[a, q, k]
-                        x_im[a, 4 + j, k] -= c_re * x_im[a, q, k] + c_im * x_re[a, q, k]
-                    if q == j:
-                        shift_re[k] += c_re
-                        shift_im[k] += c_im
+        for q in range(4):
+            for k in range(lanes):
+                c_re = 0.0
+                c_im = 0.0
+                for a in range(8):
+                    c_re += x[0, a, q, k] * x[0, a, 4 + j, k] + x[1, a, q, k] * x[1, a, 4 + j, k]
+                    c_im += x[0, a, q, k] * x[1, a, 4 + j, k] - x[1, a, q, k] * x[0, a, 4 + j, k]
+                for a in range(8):
+                    x[0, a, 4 + j, k] -= c_re * x[0, a, q, k] - c_im * x[1, a, q, k]
+                    x[1, a, 4 + j, k] -= c_re * x[1, a, q, k] + c_im * x[0, a, q, k]
+                if q == j:
+                    shift[0, k] += c_re
+                    shift[1, k] += c_im
 
 
 @_jit
@@ -262,20 +259,15 @@ def _propagate(
     station_count = coefficients_re.shape[1]
     last = station_count - 1
     limit = growth_limit * growth_limit
-    a_re = np.zeros((8, 8, LANES))
-    a_im = np.zeros((8, 8, LANES))
-    b_re = np.zeros((8, 8, LANES))
-    b_im = np.zeros((8, 8, LANES))
-    g_re = np.empty((4, LANES))
-    g_im = np.empty((4, LANES))
-    dg_re = np.empty((4, LANES))
-    dg_im = np.empty((4, LANES))
-    r_re = np.empty((4, 4, LANES))
-    r_im = np.empty((4, 4, LANES))
+    # state buffers: (real and imaginary part, 8 rows, 8 columns, lanes); few
+    # distinct arrays keep LLVM's run-time alias checks within its limits
+    a = np.zeros((2, 8, 8, LANES))
+    b = np.zeros((2, 8, 8, LANES))
+    g = np.empty((4, 4, LANES))
+    r = np.empty((2, 4, 4, LANES))
     growth = np.zeros(LANES)
     lane_log = np.zeros(LANES)
-    shift_re = np.zeros(LANES)
-    shift_im = np.zeros(LANES)
+    shift = np.zeros((2, LANES))
     s_re = np.zeros(LANES)
     s_im = np.zeros(LANES)
     lane_group = np.zeros(LANES, dtype=np.int64)
@@ -288,32 +280,30 @@ def _propagate(
             s_im[k] = s[source].imag
             lane_group[k] = group[source]
             lane_log[k] = 0.0
-            shift_re[k] = 0.0
-            shift_im[k] = 0.0
-        a_re[:] = 0.0
-        a_im[:] = 0.0
+            shift[0, k] = 0.0
+            shift[1, k] = 0.0
+        a[:] = 0.0
         for j in range(4):  # unit displacements and slopes, M = V = 0
             for k in range(LANES):
-                a_re[j, j, k] = 1.0
+                a[0, j, j, k] = 1.0
         in_a = True
         since = 0
         for station in range(station_count):
-            x_re, x_im = (a_re, a_im) if in_a else (b_re, b_im)
-            y_re, y_im = (b_re, b_im) if in_a else (a_re, a_im)
+            x = a if in_a else b
+            y = b if in_a else a
             if record:  # displacements and slopes of Z before the station
                 for i in range(4):
                     for j in range(4):
                         for k in range(used):
-                            before[station, i, j, first + k] = complex(x_re[i, j, k], x_im[i, j, k])
-            _gains(coefficients_re, coefficients_im, station, s_re, s_im, lane_group, g_re, g_im, dg_re, dg_im)
-            _station_and_field(
-                fields, station, last, columns, x_re, x_im, y_re, y_im, g_re, g_im, dg_re, dg_im, growth
-            )
+                            before[station, i, j, first + k] = complex(x[0, i, j, k], x[1, i, j, k])
+            _gains(coefficients_re, coefficients_im, station, s_re, s_im, lane_group, g)
+            _station(columns, x, g)
             if station < last:
+                _field(fields, station, columns, x, y, growth)
                 in_a = not in_a
                 since += 1
-                if since == stride or np.max(growth) > limit:
-                    _orthonormalise(columns, y_re, y_im, r_re, r_im, lane_log, shift_re, shift_im)
+                if since == stride or np.max(growth) > limit:  # growth: sum over the columns
+                    _orthonormalise(columns, y, r, lane_log, shift)
                     since = 0
                     if record:
                         for k in range(used):
@@ -321,16 +311,16 @@ def _propagate(
                         for i in range(4):
                             for j in range(4):
                                 for k in range(used):
-                                    factors[station, i, j, first + k] = complex(r_re[i, j, k], r_im[i, j, k])
-        x_re, x_im = (a_re, a_im) if in_a else (b_re, b_im)
+                                    factors[station, i, j, first + k] = complex(r[0, i, j, k], r[1, i, j, k])
+        x = a if in_a else b
         for k in range(used):
             for i in range(4):
                 for j in range(4):
-                    boundary[first + k, i, j] = complex(x_re[4 + i, j, k], x_im[4 + i, j, k])
+                    boundary[first + k, i, j] = complex(x[0, 4 + i, j, k], x[1, 4 + i, j, k])
                     if columns == 8:
-                        dboundary[first + k, i, j] = complex(x_re[4 + i, 4 + j, k], x_im[4 + i, 4 + j, k])
+                        dboundary[first + k, i, j] = complex(x[0, 4 + i, 4 + j, k], x[1, 4 + i, 4 + j, k])
             log_scale[first + k] = lane_log[k]
-            log_derivative_shift[first + k] = complex(shift_re[k], shift_im[k])
+            log_derivative_shift[first + k] = complex(shift[0, k], shift[1, k])
 
 
 @_jit
