@@ -224,6 +224,12 @@ def scan_benchmark(count: int) -> dict:
     out: dict = {"count": count}
     import tempfile
 
+    # fill numba's cache first, so that no worker compiles (figure 6 shows that cost)
+    warm_up = "import numpy as np; from asymrotor_cli.bench import config3_model; " \
+        "from asymrotor_cli.transfer import transfer_system; " \
+        "s = transfer_system(config3_model(), 900.0); s.evaluate(np.array([1000j])); s.mode_shapes(np.array([1000j]))"
+    subprocess.run([sys.executable, "-c", warm_up], check=True, cwd=ROOT)
+
     for label, extra in (("default jobs", []), ("one job", ["-j", "1"])):
         with tempfile.TemporaryDirectory() as folder:
             start, cpu = time.perf_counter(), os.times()
@@ -360,8 +366,10 @@ def _format(figures: dict) -> str:
         "",
         "## 6. The compiled chain",
         "",
-        "The sweeps of figure 1 by the numpy chain (`ASYMROTOR_KERNEL=numpy`, its own process, best",
-        "of three), beside the compiled chain's times from figure 1:",
+        "The inner loop of the chain is compiled with numba (`asymrotor_cli/transfer_kernel.py`)",
+        "because the numpy loop cannot reach the 0.5 s target of figure 1: its sweeps, by the",
+        "numpy chain (`ASYMROTOR_KERNEL=numpy`, its own process, best of three), beside the",
+        "compiled chain's times from figure 1:",
         "",
         "| mesh | stations | compiled [s] | numpy chain [s] | numpy / compiled |",
         "| --- | --- | --- | --- | --- |",

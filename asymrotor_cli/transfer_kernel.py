@@ -56,8 +56,9 @@ FIELD_PATTERN: tuple[tuple[int, int], ...] = (
     (4, 4), (5, 5), (6, 4), (6, 6), (7, 5), (7, 7),
 )  # fmt: skip
 
-#: Trial values carried through the chain together by the compiled loop (the
-#: two state buffers, 64 KiB, stay in the first- and second-level caches).
+#: Trial values carried through the chain together by the compiled loop: the
+#: two state buffers (32 KiB) stay in the first-level cache, and few lanes
+#: are wasted on the last, partly filled block of a call (32 was no faster).
 LANES = 16
 
 _OUTSIDE_PATTERN = np.ones((8, 8), dtype=bool)
