@@ -129,12 +129,17 @@ def _numba_version() -> str:
     return f"numba {numba.__version__}"
 
 
-def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> dict:
-    """Figure 1: a sweep of config3 by both methods."""
+def _sweep_case(speed_count: int, max_field_length: str | None) -> tuple[RotorModel, np.ndarray, list]:
+    """config3, the speeds of figure 1's sweep and a search region for each (roots below twice the top speed)."""
     model = config3_model(max_field_length)
     lo, hi = model.speed_range or (4000 * RPM, 14000 * RPM)
     speeds = np.linspace(lo, hi, speed_count)
-    regions = [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
+    return model, speeds, [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
+
+
+def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> dict:
+    """Figure 1: a sweep of config3 by both methods."""
+    model, speeds, regions = _sweep_case(speed_count, max_field_length)
     tmm_time, tmm = _timed(lambda: find_roots_series(model, speeds, regions=regions), repeats=3)
     dense_time, dense = _timed(
         lambda: [find_roots(model, s, region=r, method="dense") for s, r in zip(speeds, regions)]
@@ -265,12 +270,9 @@ def sweep_time(speed_count: int, max_field_length: str | None = None) -> dict:
     """Best of three CPU times of the transfer-matrix sweep of figure 1 in this process."""
     from .transfer import transfer_system
 
-    model = config3_model(max_field_length)
-    lo, hi = model.speed_range or (4000 * RPM, 14000 * RPM)
-    speeds = np.linspace(lo, hi, speed_count)
-    regions = [SearchRegion.for_speed(s, hi, model.frequency_factor) for s in speeds]
+    model, speeds, regions = _sweep_case(speed_count, max_field_length)
     elapsed, _ = _timed(lambda: find_roots_series(model, speeds, regions=regions), repeats=3)
-    return {"tmm_s": elapsed, "compiled": transfer_system(model, lo).compiled}
+    return {"tmm_s": elapsed, "compiled": transfer_system(model, speeds[0]).compiled}
 
 
 def first_call_benchmark() -> dict:
