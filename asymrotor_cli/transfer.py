@@ -308,14 +308,15 @@ class TransferSystem:
 
     def _propagate(
         self, s: np.ndarray, group: np.ndarray | None, record: bool = False, derivative: bool = True
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict[int, np.ndarray]]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, dict[int, np.ndarray]]:
         """Carry ``[Z | dZ]`` (or only ``Z``) from the free left end to the free right end.
 
         Returns the final state (8, 8, K), or (8, 4, K) without ``derivative``,
-        the accumulated log of the normalisation factors (K,), and with
-        ``record`` the displacements and slopes ``Z[0:4, 0:4]`` before each
-        station, shape (N, 4, 4, K), and the triangular normalisation factors
-        by station, each (4, 4, K).
+        the accumulated log of the normalisation factors (K,), the part of
+        the log-derivative taken out of ``dZ`` at the normalisations (K,;
+        :func:`_project_out`), and with ``record`` the displacements and
+        slopes ``Z[0:4, 0:4]`` before each station, shape (N, 4, 4, K), and
+        the triangular normalisation factors by station, each (4, 4, K).
         """
         k = s.shape[0]
         columns = 8 if derivative else 4
@@ -356,7 +357,8 @@ class TransferSystem:
                     current = 1 - current
                     since += 1
                     z = buffers[current][:, 0:4]
-                    if since == QR_STRIDE or np.max(np.einsum("ijk,ijk->jk", z, z.conj()).real) > limit:
+                    growth = np.max(np.einsum("ijk,ijk->jk", z, z.conj()).real, initial=0.0)
+                    if since == QR_STRIDE or growth > limit:
                         since = 0
                         r = _orthonormalise(buffers[current])
                         log_scale += np.sum(np.log(np.einsum("jjk->jk", r)), axis=0)
@@ -622,11 +624,9 @@ def _project_out(state: np.ndarray) -> np.ndarray:
     """
     q = state[:, 0:4]
     w = state[:, 4:8]
-    trace = np.zeros(state.shape[2], dtype=complex)
     x = np.einsum("aqk,ajk->qjk", q.conj(), w)  # (4, 4, K)
     w -= np.einsum("aqk,qjk->ajk", q, x)
-    trace += np.einsum("jjk->k", x)
-    return trace
+    return np.einsum("jjk->k", x)
 
 
 @lru_cache(maxsize=16)

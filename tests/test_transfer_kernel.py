@@ -96,9 +96,12 @@ def test_every_lane_count_agrees(count: int) -> None:
     assert_chains_agree(model, 600.0, _trial_values(count, 2000.0, count))
 
 
-def test_no_trial_values_give_empty_results() -> None:
-    values = transfer_system(flexible_rotor(), 600.0).evaluate(np.zeros(0, dtype=complex))
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_no_trial_values_give_empty_results(compiled: bool) -> None:
+    system = transfer_system(flexible_rotor(), 600.0, compiled=compiled)
+    values = system.evaluate(np.zeros(0, dtype=complex))
     assert values.det_scaled.shape == (0,) and values.log_derivative.shape == (0,)
+    assert system.mode_shapes(np.zeros(0, dtype=complex)).shape == (0, system.station_count, 4)
 
 
 def test_mode_shapes_at_roots_agree() -> None:
