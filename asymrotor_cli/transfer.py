@@ -61,13 +61,13 @@ _I2 = np.eye(2)
 #: solution and the determinant is lost to cancellation (40 random stations,
 #: the fixed stride of 24 used until session 3: log |Delta| wrong by order
 #: one; see tests/test_transfer_kernel.py).  1e2 keeps log |Delta| and the
-#: log-derivative within 1e-11 of normalising after every station on such
-#: rotors (1e3: 1.8e-10).
+#: log-derivative within 1.3e-11 of normalising after every station on such
+#: rotors (1e3: 5e-11).
 GROWTH_LIMIT = 1e2
 #: ... and after at most this many stations whatever the growth (a guard: on
 #: the bundled and random rotors the growth limit alone gives the same values).
 QR_STRIDE = 64
-#: Roots whose mode shapes the compiled chain records at a time (bounds memory).
+#: Roots whose mode shapes are recorded at a time (bounds memory: N x 32 KiB).
 MODE_SHAPE_CHUNK = 64
 #: Stations per block when building batched station matrices (bounds memory).
 STATION_BLOCK = 64
@@ -281,6 +281,22 @@ class TransferSystem:
         """Running speed of a single-speed system [rad/s]."""
         return float(self.speeds[0])
 
+    def _speed_indices(self, group: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray | None:
+        """``group`` as int indices of shape ``shape``, or None for a single-speed system.
+
+        Raises
+        ------
+        IndexError
+            If an index is outside the system's speeds (the compiled chain
+            would read outside its arrays).
+        """
+        if group is None or self.speeds.size == 1:
+            return None
+        indices = np.broadcast_to(np.asarray(group, dtype=int).ravel(), shape)
+        if indices.size and (indices.min() < 0 or indices.max() >= self.speeds.size):
+            raise IndexError(f"speed index out of range 0..{self.speeds.size - 1}: {indices.min()}..{indices.max()}")
+        return indices
+
     def _station_gains(
         self, s: np.ndarray, start: int, stop: int, group: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -357,8 +373,9 @@ class TransferSystem:
                     current = 1 - current
                     since += 1
                     z = buffers[current][:, 0:4]
-                    growth = np.max(np.einsum("ijk,ijk->jk", z, z.conj()).real, initial=0.0)
-                    if since == QR_STRIDE or growth > limit:
+                    # any(...) rather than max(...) > limit: a NaN lane must not switch the test off
+                    grown = np.any(np.einsum("ijk,ijk->jk", z, z.conj()).real > limit)
+                    if since == QR_STRIDE or grown:
                         since = 0
                         r = _orthonormalise(buffers[current])
                         log_scale += np.sum(np.log(np.einsum("jjk->jk", r)), axis=0)
@@ -384,7 +401,7 @@ class TransferSystem:
         DeterminantValues
         """
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
-        group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
+        group = self._speed_indices(group, s.shape)
         k = s.shape[0]
         d = self._dofs
         if self._kernel is not None:
@@ -453,25 +470,26 @@ class TransferSystem:
             each mode normalised to unit largest translation.
         """
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
-        group = None if group is None else np.broadcast_to(np.asarray(group, dtype=int).ravel(), s.shape)
+        group = self._speed_indices(group, s.shape)
         k = s.shape[0]
         d = self._dofs
-        if self._kernel is not None:
-            circular = np.empty((k, self.station_count, 4), dtype=complex)
-            for first in range(0, k, MODE_SHAPE_CHUNK):  # bounds the recorded states
-                part = slice(first, min(first + MODE_SHAPE_CHUNK, k))
+        circular = np.empty((k, self.station_count, 4), dtype=complex)
+        for first in range(0, k, MODE_SHAPE_CHUNK):  # bounds the recorded states
+            part = slice(first, min(first + MODE_SHAPE_CHUNK, k))
+            part_group = None if group is None else group[part]
+            if self._kernel is not None:
                 circular[part] = self._kernel.circular_mode_shapes(
                     self._fields_internal,
                     self._coefficients_re,
                     self._coefficients_im,
                     s[part],
-                    np.zeros(part.stop - part.start, dtype=np.int64) if group is None else group[part],
+                    np.zeros(part.stop - part.start, dtype=np.int64) if part_group is None else part_group,
                     QR_STRIDE,
                     GROWTH_LIMIT,
                     d,
                 )
-        else:
-            circular = self._circular_mode_shapes(s, group)
+            else:
+                circular[part] = self._circular_mode_shapes(s[part], part_group)
         shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
         largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
         fallback = np.max(np.abs(shapes), axis=(1, 2))

@@ -135,8 +135,10 @@ def _station(columns, x, g):
 
 
 @_jit
-def _field(fields, station, columns, x, y, growth):
-    """Field ``station`` from x into y; ``growth[k]``: sum of the squared norms of the columns ``Z`` after it.
+def _field(fields, station, columns, x, y, growth, norm):
+    """Field ``station`` from x into y; ``growth[k]``: largest squared norm of the columns ``Z`` after it.
+
+    ``norm`` is scratch, one value per lane.
 
     Only the entries of ``FIELD_PATTERN`` are used: displacements (rows 0,
     1) from themselves, their slopes and all shears and moments; slopes
@@ -176,9 +178,13 @@ def _field(fields, station, columns, x, y, growth):
                 for k in range(lanes):
                     y[part, row, column, k] = a * x[part, row, column, k] + b * x[part, row - 2, column, k]
         if column < 4:
+            for k in range(lanes):
+                norm[k] = 0.0
             for row in range(8):
                 for k in range(lanes):
-                    growth[k] += y[0, row, column, k] * y[0, row, column, k] + y[1, row, column, k] * y[1, row, column, k]
+                    norm[k] += y[0, row, column, k] * y[0, row, column, k] + y[1, row, column, k] * y[1, row, column, k]
+            for k in range(lanes):
+                growth[k] = max(growth[k], norm[k])
 
 
 @_jit
@@ -267,6 +273,7 @@ def _propagate(
     g = np.empty((4, 4, LANES))
     r = np.empty((2, 4, 4, LANES))
     growth = np.zeros(LANES)
+    norm = np.zeros(LANES)
     lane_log = np.zeros(LANES)
     shift = np.zeros((2, LANES))
     s_re = np.zeros(LANES)
@@ -300,10 +307,13 @@ def _propagate(
             _gains(coefficients_re, coefficients_im, station, s_re, s_im, lane_group, g)
             _station(columns, x, g)
             if station < last:
-                _field(fields, station, columns, x, y, growth)
+                _field(fields, station, columns, x, y, growth, norm)
                 in_a = not in_a
                 since += 1
-                if since == stride or np.max(growth) > limit:  # growth: sum over the columns
+                grown = False  # a lane whose growth is NaN (a NaN or inf trial value) must not decide
+                for k in range(LANES):
+                    grown = grown or growth[k] > limit
+                if since == stride or grown:
                     _orthonormalise(columns, y, r, lane_log, shift)
                     since = 0
                     if record:

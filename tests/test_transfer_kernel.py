@@ -166,3 +166,33 @@ def test_log_derivative_is_accurate_in_a_long_strongly_growing_chain(compiled: b
         difference = (plus.log_abs - minus.log_abs + 1j * np.angle(np.exp(1j * (plus.phase - minus.phase)))) / (2 * h)
         analytic = system.evaluate(s).log_derivative
         assert abs(analytic[0] - difference[0]) < 1e-7 * abs(difference[0]), (magnitude, analytic, difference)
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_a_nan_trial_value_leaves_the_others_unchanged(compiled: bool) -> None:
+    """A NaN among the trial values must not switch off the growth-triggered normalisation for its batch.
+
+    Found by review (session 3): ``max(growth) > limit`` is False when one
+    lane's growth is NaN, and the other lanes of its block lost up to 266 in
+    ``log |Delta|``.
+    """
+    model = rr.seeded_rotor(0, max_stations=40, aligned_axes=True)  # grows fast: see the test above
+    system = transfer_system(model, 0.0, compiled=compiled)
+    s = _trial_values(40, 5000.0, 3)
+    clean = system.evaluate(s)
+    spoiled = s.copy()
+    spoiled[0] = complex(np.nan, np.nan)
+    with np.errstate(all="ignore"):
+        mixed = system.evaluate(spoiled)
+    assert np.max(np.abs(mixed.log_abs[1:] - clean.log_abs[1:])) < 1e-10
+
+
+def test_speed_indices_outside_the_system_are_refused() -> None:
+    """The compiled chain reads its coefficients by index: a bad index must raise, not read memory."""
+    model = flexible_rotor()
+    multi = transfer_system(model, np.array([100.0, 200.0]))
+    with pytest.raises(IndexError, match="speed index"):
+        multi.evaluate(np.array([500j, 600j]), group=np.array([0, 2]))
+    single = transfer_system(model, 100.0)  # one speed: the index is not needed and is ignored
+    values = single.evaluate(np.array([500j]), group=np.array([1]))
+    assert values.log_abs[0] == pytest.approx(single.evaluate(np.array([500j])).log_abs[0], abs=1e-12)
