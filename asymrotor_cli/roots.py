@@ -1143,7 +1143,10 @@ def _newton_round(
     ``seeds`` maps a speed index to its starting points [1/s]; the iterates
     that converge inside their speed's region are merged into ``found`` (in
     place), and ``noisy`` counts the rejections by the resolution test.
-    Iterates at a speed stop once the zeros found there meet ``counts``.
+    Iterates at a speed stop once the zeros found there meet ``counts``;
+    every iterate stops after ``max_iterations`` Newton steps (continued
+    roots from the previous speed get ``CONTINUATION_ITERATIONS``, fresh
+    starting points the default ``MAX_ITERATIONS``).
     """
     if not seeds:
         return
