@@ -336,12 +336,16 @@ STABILITY_COMMANDS["param"] = [a.replace("200 N*s/m", "15000 N*s/m").replace("20
                                for a in STABILITY_COMMANDS["param"]]
 
 
-@pytest.mark.parametrize("kind", sorted(STABILITY_COMMANDS))
-def test_incomplete_search_warns_exits_1_and_never_says_stable(tmp_path, monkeypatch, kind):
+def _stability_args(tmp_path, kind: str) -> list[str]:
+    """The command line of ``STABILITY_COMMANDS[kind]`` on the damped rotor, writing to ``tmp_path/out``."""
     rotor = _damped_rotor(tmp_path)
     args = [a.format(rotor=rotor) for a in STABILITY_COMMANDS[kind]]
-    if kind != "eig":
-        args += ["--out", str(tmp_path / "out")]
+    return args if kind == "eig" else args + ["--out", str(tmp_path / "out")]
+
+
+@pytest.mark.parametrize("kind", sorted(STABILITY_COMMANDS))
+def test_incomplete_search_warns_exits_1_and_never_says_stable(tmp_path, monkeypatch, kind):
+    args = _stability_args(tmp_path, kind)
     complete = run(args)
     assert complete.exit_code == 0, complete.stderr
     _pretend_incomplete(monkeypatch)
@@ -442,10 +446,7 @@ GENUINE_WARNING = re.compile(r"at [0-9.]+ rpm found 0 zeros but the argument pri
 @pytest.mark.parametrize("kind", sorted(STABILITY_COMMANDS))
 def test_a_genuinely_incomplete_search_warns_exits_1_and_never_says_stable(tmp_path, monkeypatch, kind):
     """Roots really missing (see :func:`starve_the_search`), every command that judges stability."""
-    rotor = _damped_rotor(tmp_path)
-    args = [a.format(rotor=rotor) for a in STABILITY_COMMANDS[kind]]
-    if kind != "eig":
-        args += ["--out", str(tmp_path / "out")]
+    args = _stability_args(tmp_path, kind)
     starve_the_search(monkeypatch)
     for accept in (False, True):
         result = run(args + (["--accept-incomplete"] if accept else []))

@@ -51,11 +51,17 @@ def _config3_model(diameter: float):
     return rotorfile.model_from_data(data, document.path)
 
 
-def _both_paths(monkeypatch, run):
-    """``run()`` with the certified path (reference) and with the fast path."""
+def _certified_reference(monkeypatch, run):
+    """``run()`` with the certified path; the fast path is switched back on afterwards."""
     monkeypatch.setattr(analyses, "FOLLOW_ROOTS", False)
     reference = run()
     monkeypatch.setattr(analyses, "FOLLOW_ROOTS", True)
+    return reference
+
+
+def _both_paths(monkeypatch, run):
+    """``run()`` with the certified path (reference) and with the fast path."""
+    reference = _certified_reference(monkeypatch, run)
     return reference, run()
 
 
@@ -155,9 +161,7 @@ def test_jeffcott_band_between_grid_speeds_fast_matches_certified(monkeypatch):
 def test_a_root_that_cannot_be_followed_falls_back_to_the_certified_path(monkeypatch):
     model = _config3_model(0.0491231)
     grid = analyses.scan_speed_grid(model)
-    monkeypatch.setattr(analyses, "FOLLOW_ROOTS", False)
-    reference = analyses.threshold(model, grid)
-    monkeypatch.setattr(analyses, "FOLLOW_ROOTS", True)
+    reference = _certified_reference(monkeypatch, lambda: analyses.threshold(model, grid))
 
     def never_converges(model, speed, starts, region=None):
         starts = np.asarray(starts, dtype=complex)
@@ -174,9 +178,7 @@ def test_a_followed_root_the_certified_search_contradicts_is_not_reported(monkey
     """Polished values off by 1e-3 1/s: the certified sets disagree, the certified path decides."""
     model = _config3_model(0.0491231)
     grid = analyses.scan_speed_grid(model)
-    monkeypatch.setattr(analyses, "FOLLOW_ROOTS", False)
-    reference = analyses.threshold(model, grid)
-    monkeypatch.setattr(analyses, "FOLLOW_ROOTS", True)
+    reference = _certified_reference(monkeypatch, lambda: analyses.threshold(model, grid))
     real_polish = roots.polish_roots
 
     def biased(*args, **kwargs):
