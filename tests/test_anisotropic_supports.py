@@ -179,13 +179,16 @@ def test_a_matrix_coefficient_is_a_parameter(tmp_path) -> None:
     assert get_parameter(changed, "supports.b1.damping_xy") == pytest.approx(2 * 4.4482216152605 / 0.0254, rel=1e-12)
 
 
-def test_the_cli_refuses_an_anisotropic_rotor_in_one_line_and_writes_nothing(tmp_path) -> None:
+def test_the_dense_method_refuses_an_anisotropic_rotor_in_one_line_and_writes_nothing(tmp_path) -> None:
+    # the dense rotating-frame eigenproblem is time-invariant: anisotropic supports
+    # need Hill's method (the default transfer chain) or the Floquet reference
     import subprocess
     import sys
 
     rotor = _rotor(tmp_path, ANISOTROPIC)
     done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--count", "3",
-                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+                           "--method", "dense", "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "support 'b1' is anisotropic" in done.stderr, done.stderr
     assert not (tmp_path / "out").exists()

@@ -37,38 +37,27 @@ References and tolerances:
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
 from builders import flexible_rotor, jeffcott
+from periodic_references import (
+    SPLIT,
+    SPLIT_EDGES,
+    exponent_mismatch,
+    fixed_frame_eigenvalues,
+    jeffcott_with_disk_spring,
+    round_rotor,
+)
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq, linear_sum_assignment
+from scipy.optimize import brentq
 
 from asymrotor_cli.errors import ModelError
 from asymrotor_cli.model.rotor import RotorModel, Support, SupportCoefficients
-from asymrotor_cli.solvers.dense_assembly import JROT, shaft_stiffness
 from asymrotor_cli.solvers.dense_eigenproblem import dense_eigen
 from asymrotor_cli.solvers.floquet import floquet_exponents
 
 MASS = 5.0  # kg, the Jeffcott builder's disk
-
-
-def _mismatch(exponents: np.ndarray, reference: np.ndarray, speed: float) -> float:
-    """Largest |s - S| (imaginary part modulo 2 Omega) over the best matching, / max(|S|, Omega)."""
-    difference = exponents[:, None] - reference[None, :]
-    wrapped = difference.imag - 2.0 * speed * np.round(difference.imag / (2.0 * speed))
-    distance = np.hypot(difference.real, wrapped)
-    rows, columns = linear_sum_assignment(distance)
-    scale = np.maximum(np.abs(reference[columns]), speed)
-    return float(np.max(distance[rows, columns] / scale))
-
-
-def _with_disk_support(ksx: float, ksy: float, damping: float, anisotropic: bool = True) -> RotorModel:
-    model, _, _ = jeffcott()
-    coefficients = SupportCoefficients.from_matrices([[ksx, 0.0], [0.0, ksy]], damping * np.eye(2))
-    spring = Support("spring", 1, (), (coefficients,), anisotropic=anisotropic)
-    return RotorModel(model.stations, model.fields, (*model.supports, spring))
 
 
 def _band_edges(function, speeds: np.ndarray) -> list[float]:
@@ -87,7 +76,7 @@ def test_isotropic_jeffcott_exponents_are_the_dense_roots(speed: float) -> None:
     result = floquet_exponents(model, speed)
     reference, _ = dense_eigen(model, speed)
     assert result.exponents.size == reference.size == 4
-    assert _mismatch(result.exponents, reference, speed) < 1e-8
+    assert exponent_mismatch(result.exponents, reference, speed) < 1e-8
     assert result.max_real == pytest.approx(reference.real.max(), rel=1e-8)
     assert result.unstable_count == np.count_nonzero(reference.real > 0)
 
@@ -98,55 +87,19 @@ def test_isotropic_flexible_rotor_exponents_are_the_dense_roots(speed: float) ->
     result = floquet_exponents(model, speed)
     reference, _ = dense_eigen(model, speed)
     assert result.exponents.size == reference.size
-    assert _mismatch(result.exponents, reference, speed) < 1e-8
+    assert exponent_mismatch(result.exponents, reference, speed) < 1e-8
     assert result.max_real == pytest.approx(reference.real.max(), rel=1e-8, abs=1e-9)
 
 
 # ---------------------------------------------------------------- 2. round shaft, fixed frame
 
-BEARING_K = np.array([[6e7, 1e6], [-2e6, 4e7]])  # N/m
-BEARING_C = np.array([[2e3, 100.0], [50.0, 3e3]])  # N s/m
-
-
-def _round_rotor() -> RotorModel:
-    """Six stations, round shaft, every station with mass and a physical rotary inertia."""
-    base = flexible_rotor(stations=6, flat_ratio=1.0)
-    length, diameter = base.fields[0].length, 0.05
-    stations = tuple(
-        replace(s, transverse_inertia=s.transverse_inertia + s.mass * (length**2 / 12 + diameter**2 / 16),
-                polar_inertia=s.polar_inertia + s.mass * diameter**2 / 8)
-        for s in base.stations
-    )
-    bearing = SupportCoefficients.from_matrices(BEARING_K, BEARING_C)
-    supports = tuple(Support(s.name, s.station_index, (), (bearing,), anisotropic=True) for s in base.supports)
-    return RotorModel(stations, base.fields, supports)
-
-
-def _fixed_frame_eigenvalues(model: RotorModel, speed: float) -> np.ndarray:
-    """Eigenvalues of the constant fixed-frame equations of a round-shaft rotor [1/s]."""
-    size = 4 * model.station_count
-    mass = np.diag(np.concatenate([[s.mass, s.mass, s.transverse_inertia, s.transverse_inertia]
-                                   for s in model.stations]))
-    stiffness = shaft_stiffness(model)  # a round shaft's is the same in both frames
-    damping = np.zeros((size, size))
-    for i, station in enumerate(model.stations):
-        damping[4 * i + 2 : 4 * i + 4, 4 * i + 2 : 4 * i + 4] = -speed * station.polar_inertia * JROT
-    for support in model.supports:
-        coefficients, i = support.coefficients_at(speed), support.station_index
-        stiffness[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.stiffness_matrix
-        damping[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.damping_matrix
-    inverse = np.linalg.inv(mass)
-    state = np.block([[np.zeros((size, size)), np.eye(size)], [-inverse @ stiffness, -inverse @ damping]])
-    return np.linalg.eigvals(state)
-
-
 @pytest.mark.parametrize("speed", [300.0, 1500.0])
 def test_round_shaft_on_anisotropic_supports_matches_the_fixed_frame(speed: float) -> None:
-    model = _round_rotor()
+    model = round_rotor()
     result = floquet_exponents(model, speed)
-    reference = _fixed_frame_eigenvalues(model, speed) - 1j * speed
+    reference = fixed_frame_eigenvalues(model, speed) - 1j * speed
     assert result.exponents.size == reference.size == 48
-    assert _mismatch(result.exponents, reference, speed) < 1e-8
+    assert exponent_mismatch(result.exponents, reference, speed) < 1e-8
     np.testing.assert_allclose(np.sort(np.abs(result.multipliers)),
                                np.sort(np.abs(np.exp(reference * result.period))), rtol=1e-9)
 
@@ -159,7 +112,7 @@ def test_anisotropic_supports_must_sit_on_a_mass() -> None:
     with pytest.raises(ModelError, match="support 'b1' is anisotropic.*station 'left'.*no mass"):
         floquet_exponents(model, 300.0)
     with pytest.raises(ModelError, match="positive running speed"):
-        floquet_exponents(_with_disk_support(1e5, 1e5, 20.0), 0.0)
+        floquet_exponents(jeffcott_with_disk_spring(1e5, 1e5, 20.0), 0.0)
 
 
 # ---------------------------------------------------------------- 3. issue 14's closed form
@@ -168,7 +121,7 @@ def test_anisotropic_supports_must_sit_on_a_mass() -> None:
 def test_isotropic_stationary_spring_band_is_the_closed_form() -> None:
     _, k_xi, k_eta = jeffcott()
     spring, damping = 1e5, 20.0
-    model = _with_disk_support(spring, spring, damping)
+    model = jeffcott_with_disk_spring(spring, spring, damping)
     a, b, g = (k_xi + spring) / MASS, (k_eta + spring) / MASS, (damping / MASS) ** 2
     root = math.sqrt((a + b - g) ** 2 - 4 * a * b)
     expected = [math.sqrt((a + b - g - root) / 2), math.sqrt((a + b - g + root) / 2)]
@@ -183,9 +136,6 @@ def test_isotropic_stationary_spring_band_is_the_closed_form() -> None:
 
 
 # ---------------------------------------------------------------- 4. anisotropic stationary spring
-
-SPLIT = dict(ksx=2e5, ksy=2e4, damping=5.0)  # N/m, N/m, N s/m
-
 
 def _fixed_frame_max_multiplier(speed: float) -> float:
     """max |mu| of the fixed-frame 2-DOF equations over T = pi/Omega, DOP853 at rtol 1e-12."""
@@ -206,7 +156,7 @@ def _fixed_frame_max_multiplier(speed: float) -> float:
 
 
 def test_anisotropic_stationary_spring_splits_the_band_into_three() -> None:
-    model = _with_disk_support(**SPLIT)
+    model = jeffcott_with_disk_spring(**SPLIT)
 
     def excess(speed: float, **options) -> float:
         return float(np.abs(floquet_exponents(model, speed, **options).multipliers).max() - 1.0)
@@ -217,7 +167,7 @@ def test_anisotropic_stationary_spring_splits_the_band_into_three() -> None:
     # computed by this module and checked by the convergence and fixed-frame checks below
     # (which agreed to 7e-14 relative when these were recorded; a 0.1 rad/s scan of
     # 20-1500 rad/s found no other band)
-    recorded = [283.329134396, 310.816778778, 316.827957698, 338.899628624, 346.163304610, 368.668670322]
+    recorded = list(SPLIT_EDGES)
     np.testing.assert_allclose(edges, recorded, rtol=1e-9)
     for edge in edges:
         result = floquet_exponents(model, edge)
@@ -237,7 +187,7 @@ def test_anisotropic_stationary_spring_splits_the_band_into_three() -> None:
 def test_the_magnus_product_converges_at_sixth_order() -> None:
     # reference: the fixed-frame DOP853 monodromy (rtol 1e-12); halving the
     # sub-step must divide the error of max |mu| by about 2^6 = 64
-    model = _with_disk_support(**SPLIT)
+    model = jeffcott_with_disk_spring(**SPLIT)
     speed = 327.86  # rad/s, inside the middle band
     reference = _fixed_frame_max_multiplier(speed)
     errors = [abs(np.abs(floquet_exponents(model, speed, steps=n, tolerance=math.inf).multipliers).max()

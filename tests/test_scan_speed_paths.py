@@ -175,7 +175,7 @@ def test_a_root_that_cannot_be_followed_falls_back_to_the_certified_path(monkeyp
     grid = speed_grids.scan_speed_grid(model)
     reference = _certified_reference(monkeypatch, lambda: stability.threshold(model, grid))
 
-    def never_converges(model, speed, starts, region=None):
+    def never_converges(model, speed, starts, region=None, harmonics=None):
         starts = np.asarray(starts, dtype=complex)
         return starts, np.zeros(starts.size, dtype=bool)
 

@@ -204,7 +204,8 @@ class RootEvaluator:
         if slopes is not None and slopes.shape != values.shape:
             slopes = None
         return RootFollower(
-            self.model, self.region, float(anchor.speed), values, whirl, index, slopes=slopes, method=self.method
+            self.model, self.region, float(anchor.speed), values, whirl, index, slopes=slopes, method=self.method,
+            harmonics=anchor.harmonics,
         )
 
     def region(self, speed: float) -> Any:

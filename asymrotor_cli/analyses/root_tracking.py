@@ -60,8 +60,10 @@ class RootFollower:
         converged: bool = True,
         slopes: np.ndarray | None = None,
         method: str = "tmm",
+        harmonics: int | None = None,
     ) -> None:
         self.model = model
+        self.harmonics = harmonics
         self.region = region
         self.index = int(index)
         self.method = method
@@ -117,7 +119,9 @@ class RootFollower:
             found = pool[np.argmin(np.abs(starts[:, None] - pool[None, :]), axis=1)]
             converged = np.ones(found.size, dtype=bool)
         else:
-            found, converged = roots.polish_roots(self.model, speed, starts, region=self.region(speed))
+            found, converged = roots.polish_roots(
+                self.model, speed, starts, region=self.region(speed), harmonics=self.harmonics
+            )
         if not (converged[j] and np.isfinite(found[j])):
             raise FollowFailed(f"no convergence at {speed * RPM_PER_RAD_S:.6g} rpm")
         others = np.delete(starts, j)

@@ -142,12 +142,22 @@ class Root:
         (see :func:`classify_root`).
     speed : float
         Running speed at which the root was found [rad/s].
+    harmonic_order : int
+        For an exponent of a periodic system (anisotropic supports, Hill's
+        method): the order n of its principal harmonic, which turns at
+        ``S + 2 i n Omega`` and whose dominant component
+        ``whirl_frequency`` is; 0 for a time-invariant system.
+    harmonic_share : float
+        Share of the mode's translational energy in that harmonic, 0..1 (1
+        for a time-invariant system).
     """
 
     value: complex
     whirl_frequency: float
     forward_fraction: float
     speed: float = 0.0
+    harmonic_order: int = 0
+    harmonic_share: float = 1.0
 
     @property
     def real_per_s(self) -> float:
@@ -196,7 +206,9 @@ class RootSet:
     region : SearchRegion
         Where the roots were searched.
     method : str
-        ``"tmm"`` or ``"dense"``.
+        ``"tmm"``, ``"dense"`` or ``"hill"`` (anisotropic supports: the
+        roots are the accepted characteristic exponents, see
+        :mod:`asymrotor_cli.solvers.periodic_roots`).
     complete : bool
         Whether the roots found account for every zero in the region.
     zero_count : int or None
@@ -205,6 +217,9 @@ class RootSet:
         conjugate), 1 for each real root; None for the dense method.
     warnings : tuple of str
         What went wrong, for the user.
+    harmonics : int or None
+        N of Hill's method (harmonics -N..N kept); None for a time-invariant
+        system.
     """
 
     speed: float
@@ -214,6 +229,7 @@ class RootSet:
     complete: bool = True
     zero_count: int | None = None
     warnings: tuple[str, ...] = field(default=())
+    harmonics: int | None = None
 
     @property
     def values(self) -> np.ndarray:

@@ -19,18 +19,10 @@ import numpy as np
 
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
-from asymrotor_cli.solvers.newton import newton_batch, newton_round
-from asymrotor_cli.solvers.root_recovery import (
-    NOISY_REJECTIONS,
-    certified_root_set,
-    dense_root_set,
-    distinct_zeros,
-    grown_region,
-    recover_roots,
-)
+from asymrotor_cli.solvers.boundary_systems import boundary_system
+from asymrotor_cli.solvers.newton import newton_batch
+from asymrotor_cli.solvers.root_recovery import certified_root_set, dense_root_set
 from asymrotor_cli.solvers.root_sets import (
-    CONTINUATION_ITERATIONS,
-    DENSE_FALLBACK_STATIONS,
     Root,
     RootSet,
     SearchRegion,
@@ -39,52 +31,14 @@ from asymrotor_cli.solvers.root_sets import (
     sorted_roots,
 )
 from asymrotor_cli.solvers.transfer import transfer_system
-from asymrotor_cli.solvers.zero_counting import (
-    with_multiplicities,
-    zero_counts,
-    zeros_represented,
-)
+from asymrotor_cli.solvers.zero_search import search_zeros
 
 __all__ = [
     "predicted_values",
     "find_roots",
     "polish_roots",
     "find_roots_series",
-    "AXIS_EVENT_DISTANCE",
 ]
-
-
-def _seed_points(
-    region: SearchRegion, count: int, round_index: int, found: np.ndarray | None = None
-) -> np.ndarray:
-    """Starting points for a search round.
-
-    When an odd number of zeros is missing a real root is missing; real
-    roots of an asymmetric rotor are born in pairs where a complex pair meets
-    the real axis, so the first round tries the real axis around the real
-    roots already found (and their mirror images) before anything else.
-    Otherwise the first round puts points along the imaginary axis slightly
-    into the stable half plane (where lightly damped roots live) and a few
-    near the real axis; later rounds scatter points over the whole region,
-    half of them near the imaginary axis.
-    """
-    size = region.size
-    rng = np.random.default_rng(12345 + round_index)
-    n = max(8, 2 * count) * (round_index + 1)
-    if round_index == 0 and count % 2 == 1:
-        real = np.array([] if found is None else found[found.imag == 0].real)
-        around = np.concatenate([-real, real * 0.5, real * 1.5, real - 0.02 * size, real + 0.02 * size])
-        grid = np.linspace(-0.05 * size, 0.05 * size, 7)
-        return np.concatenate([around, grid]).astype(complex)
-    if round_index == 0:
-        imag = np.linspace(0.0, region.max_imag, n + 1)[1:] * (1 - 0.5 / n)
-        near_axis = -0.01 * region.max_imag / n + 1j * imag
-        real_axis = np.linspace(region.min_real, region.max_real, 5)[1:-1] * 0.05 + 1e-3j * size
-        return np.concatenate([near_axis, real_axis])
-    re = rng.uniform(region.min_real, region.max_real, n)
-    im = rng.uniform(0.0, region.max_imag, n)
-    re[: n // 2] *= 0.05
-    return re + 1j * im
 
 
 def predicted_values(previous: RootSet, speed: float) -> np.ndarray:
@@ -164,6 +118,7 @@ def polish_roots(
     starts: "np.ndarray | list[complex]",
     *,
     region: SearchRegion | None = None,
+    harmonics: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Newton-converge a few roots from nearby starting points, without certification.
 
@@ -187,6 +142,10 @@ def polish_roots(
     region : SearchRegion, optional
         Sets the tolerances and the distance beyond which an iterate is
         abandoned (default: :func:`default_region`).
+    harmonics : int, optional
+        For a rotor with anisotropic supports: N of Hill's method (the
+        ``harmonics`` of the root set the starts come from; default
+        ``START_HARMONICS + 1``).
 
     Returns
     -------
@@ -198,7 +157,12 @@ def polish_roots(
         region = default_region(model, speed)
     starts = np.atleast_1d(np.asarray(starts, dtype=complex)).ravel()
     starts = np.where(starts.imag < 0, starts.conj(), starts)
-    system = transfer_system(model, float(speed))
+    if model.has_anisotropic_supports():
+        from asymrotor_cli.solvers.periodic_roots import START_HARMONICS
+
+        system = boundary_system(model, float(speed), START_HARMONICS + 1 if harmonics is None else harmonics)
+    else:
+        system = boundary_system(model, float(speed))
     x, ok = newton_batch(
         system, starts, np.zeros(starts.size, dtype=int), [np.zeros(0, dtype=complex)],
         np.array([region.size]), regions=[region],
@@ -267,6 +231,9 @@ def find_roots_series(
         raise OptionError("need one guess (or None) per speed")
     if method == "dense":
         return tuple(dense_root_set(model, s, r) for s, r in zip(speeds, regions))
+    if method == "tmm" and model.has_anisotropic_supports():
+        # periodic coefficients: Hill's method in the same chain
+        return _periodic_series(model, speeds, regions, previous, guesses, max_rounds)
     if method != "tmm":
         raise OptionError(f"unknown method {method!r}; expected 'tmm' or 'dense'")
     out: list[RootSet] = []
@@ -293,6 +260,26 @@ def find_roots_series(
         out.extend(sets)
         anchor, before = sets[-1], (sets[-2] if len(sets) > 1 else anchor)
         start += block
+    return tuple(out)
+
+
+def _periodic_series(
+    model: RotorModel,
+    speeds: list[float],
+    regions: list[SearchRegion],
+    previous: RootSet | None,
+    guesses: "list[RootSet | None] | None",
+    max_rounds: int,
+) -> tuple[RootSet, ...]:
+    """Exponents by Hill's method, continued in speed or started from per-speed guesses."""
+    from asymrotor_cli.solvers.periodic_roots import find_periodic_roots
+
+    out: list[RootSet] = []
+    for i, (speed, region) in enumerate(zip(speeds, regions)):
+        start = guesses[i] if guesses is not None and guesses[i] is not None else previous
+        found = find_periodic_roots(model, speed, region=region, previous=start, max_rounds=max_rounds)
+        out.append(found)
+        previous = found
     return tuple(out)
 
 
@@ -326,34 +313,6 @@ def _seeds_for(anchor: RootSet, before: RootSet | None, speeds: list[float]) -> 
     return out
 
 
-#: Complex roots this close to the real axis, and real roots this close to
-#: each other (relative to the region size), may be about to turn into a pair
-#: of real roots or a complex pair: see :func:`_axis_event_seeds`.
-AXIS_EVENT_DISTANCE = 0.02
-
-
-def _axis_event_seeds(seeds: np.ndarray, size: float) -> np.ndarray:
-    """Extra starting points for roots about to meet on, or leave, the real axis.
-
-    Continuation moves each root on its own, but where a complex pair reaches
-    the real axis it becomes two real roots (and two real roots that meet
-    become a complex pair): one starting point cannot find both.  For every
-    complex seed within ``AXIS_EVENT_DISTANCE * size`` of the axis this adds
-    the two real points ``Re +- |Im|``, and for every two neighbouring real
-    seeds that close to each other a complex point between them.  Surplus
-    iterates are abandoned as soon as the zero count at their speed is met.
-    """
-    near = AXIS_EVENT_DISTANCE * size
-    low = seeds[(seeds.imag != 0) & (np.abs(seeds.imag) < near)]
-    extra = [low.real - np.abs(low.imag), low.real + np.abs(low.imag)]
-    real = np.sort(seeds[seeds.imag == 0].real)
-    if real.size > 1:
-        gap = np.diff(real)
-        close = gap < near
-        extra.append(0.5 * (real[1:] + real[:-1])[close] + 0.5j * gap[close])
-    return np.concatenate(extra).astype(complex)
-
-
 def _search_block(
     model: RotorModel,
     speeds: list[float],
@@ -364,75 +323,20 @@ def _search_block(
     guesses: "list[RootSet] | None" = None,
     dense_fallback: bool = True,
 ) -> list[RootSet]:
-    """Certified roots at a block of speeds evaluated in one batched chain.
-
-    Kept whole: the search rounds (continued roots, axis-event seeds, fresh
-    seeds, recovery) share the per-speed counts and found lists, and their
-    order is the algorithm.
-    """
+    """Certified roots at a block of speeds evaluated in one batched chain."""
     system = transfer_system(model, np.array(speeds))
     p = len(speeds)
-    sizes = np.array([r.size for r in regions])
-    counts, reliable = zero_counts(system, regions, list(range(p)))
-    regions = list(regions)
-    for grow in (1.013, 1.031):
-        # A root (almost) on the boundary keeps the phase from settling: move
-        # the boundary a little outwards and count again.
-        retry = [i for i in range(p) if not reliable[i]]
-        if not retry:
-            break
-        moved = [grown_region(regions[i], grow) for i in retry]
-        new_counts, new_reliable = zero_counts(system, moved, retry)
-        for j, i in enumerate(retry):
-            if new_reliable[j]:
-                regions[i], counts[i], reliable[i] = moved[j], new_counts[j], True
-    sizes = np.array([r.size for r in regions])
-    found = [np.zeros(0, dtype=complex) for _ in range(p)]
-    noisy = np.zeros(p, dtype=int)  # converged iterates rejected as unresolved, per speed
-    seeds: list[np.ndarray] = []
+    seeds: list[np.ndarray] | None = None
+    known = None
     if guesses is not None:
         seeds = [g.values for g in guesses]
     elif anchor is not None and len(anchor.roots):
         seeds = _seeds_for(anchor, before, speeds)
-    if seeds:
-        newton_round(
-            system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy, CONTINUATION_ITERATIONS
-        )
-        # Roots that met on (or left) the real axis since the anchor speed:
-        # start from the axis near where continuation expected them.
-        known = anchor.values if anchor is not None and guesses is None else np.zeros(0, dtype=complex)
-        events = {
-            i: _axis_event_seeds(np.concatenate([seeds[i], known]), sizes[i])
-            for i in range(p)
-            if zeros_represented(found[i], sizes[i]) < counts[i]
-        }
-        newton_round(system, {i: e for i, e in events.items() if e.size}, found, counts, sizes, regions, noisy)
-    dense_recovery = dense_fallback and model.station_count <= DENSE_FALLBACK_STATIONS
-    for round_index in range(max_rounds):
-        # A speed where converged iterates keep failing the resolution test has a
-        # determinant that is noise at the 1e-9 scale: more starting points only
-        # find more noise, and the recovery (dense roots) decides there.
-        short = [
-            i for i in range(p)
-            if zeros_represented(found[i], sizes[i]) < counts[i] and not (dense_recovery and noisy[i] >= NOISY_REJECTIONS)
-        ]
-        if not short:
-            break
-        fresh = {
-            i: _seed_points(regions[i], counts[i] - zeros_represented(found[i], sizes[i]), round_index, found[i])
-            for i in short
-        }
-        newton_round(system, fresh, found, counts, sizes, regions, noisy)
-    for i in range(p):
-        if zeros_represented(found[i], sizes[i]) < counts[i] and found[i].size:
-            found[i] = with_multiplicities(system, found[i], i, sizes[i])
-    notes: list[list[str]] = [[] for _ in range(p)]
-    for i in range(p):
-        found[i] = distinct_zeros(system, found[i], i, sizes[i])
-        if zeros_represented(found[i], sizes[i]) != counts[i]:
-            found[i], notes[i] = recover_roots(
-                model, system, speeds[i], i, regions[i], found[i], int(counts[i]), dense_fallback
-            )
+        known = anchor.values
+    search = search_zeros(
+        system, model, speeds, regions, seeds=seeds, known=known, max_rounds=max_rounds, dense_fallback=dense_fallback
+    )
+    found = search.zeros
     all_values = np.concatenate(found) if p else np.zeros(0, dtype=complex)
     all_groups = np.concatenate([np.full(f.size, i) for i, f in enumerate(found)])
     shapes = (
@@ -450,8 +354,9 @@ def _search_block(
             roots.append(Root(complex(s), whirl, fraction, speed))
         offset += n
         sets.append(
-            certified_root_set(speed, sorted_roots(roots), regions[i], int(counts[i]), bool(reliable[i]), notes[i])
+            certified_root_set(
+                speed, sorted_roots(roots), search.regions[i], int(search.counts[i]), bool(search.reliable[i]),
+                search.notes[i],
+            )
         )
     return sets
-
-

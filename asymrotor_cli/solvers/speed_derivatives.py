@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.boundary_systems import boundary_system
 from asymrotor_cli.solvers.root_sets import RootSet
-from asymrotor_cli.solvers.transfer import transfer_system
 
 __all__ = [
     "SPEED_STEP",
@@ -27,7 +27,8 @@ def speed_derivatives(
 ) -> list[np.ndarray]:
     """``dS/dOmega`` of every root of certified root sets (implicit differentiation).
 
-    For the transfer-matrix method, one Newton step from each root S at
+    For the transfer-matrix method (time-invariant or Hill's, on the chain
+    the set was found on), one Newton step from each root S at
     speed Omega to the speeds ``Omega +- h`` gives the roots there to second
     order, ``S -+ h dS/dOmega``: ``dS/dOmega = (S+ - S-) / 2h`` with ``S+- =
     S - Delta/Delta' (S, Omega +- h)``, one batched evaluation for all the
@@ -61,20 +62,22 @@ def speed_derivatives(
         steps.append((below, above))
     out: list[np.ndarray] = []
     dense = [found.method == "dense" for found in root_sets]
-    tmm_indices = [i for i, d in enumerate(dense) if not d and len(root_sets[i].roots)]
+    chained = [i for i, d in enumerate(dense) if not d and len(root_sets[i].roots)]
     derivatives: dict[int, np.ndarray] = {}
-    if tmm_indices:
-        speeds = np.array([s for i in tmm_indices for s in steps[i]])
-        system = transfer_system(model, speeds)
-        values = np.concatenate([np.tile(root_sets[i].values, 2) for i in tmm_indices])
+    for harmonics in sorted({root_sets[i].harmonics for i in chained}, key=lambda n: -1 if n is None else n):
+        # one batched system per kind of chain: the time-invariant one, or Hill's with N harmonics
+        indices = [i for i in chained if root_sets[i].harmonics == harmonics]
+        speeds = np.array([s for i in indices for s in steps[i]])
+        system = boundary_system(model, speeds, harmonics)
+        values = np.concatenate([np.tile(root_sets[i].values, 2) for i in indices])
         groups = np.concatenate(
-            [np.repeat([2 * j, 2 * j + 1], len(root_sets[i].roots)) for j, i in enumerate(tmm_indices)]
+            [np.repeat([2 * j, 2 * j + 1], len(root_sets[i].roots)) for j, i in enumerate(indices)]
         )
         evaluated = system.evaluate(values, groups)
         with np.errstate(all="ignore"):
             moved = values - 1.0 / evaluated.log_derivative
         offset = 0
-        for i in tmm_indices:
+        for i in indices:
             n = len(root_sets[i].roots)
             lower, upper = moved[offset : offset + n], moved[offset + n : offset + 2 * n]
             offset += 2 * n

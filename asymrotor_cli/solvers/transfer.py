@@ -47,10 +47,11 @@ from asymrotor_cli.solvers.determinant_values import (
     boundary_log_derivative,
 )
 from asymrotor_cli.solvers.transfer_matrices import (
+    INTERNAL_BASIS,
     gain_values,
     physical_block,
     scaled_fields,
-    station_gain_polynomials,
+    scaled_station_polynomials,
 )
 
 __all__ = [
@@ -82,16 +83,6 @@ STATION_BLOCK = 64
 TRIAL_CHUNK = 256
 
 
-#: Unitary change of basis per (xi, eta) pair to circular components
-#: ``y+ = (xi + i eta)/sqrt 2``, ``y- = (xi - i eta)/sqrt 2``, in which every
-#: station matrix ``alpha I + beta Jrot`` is diagonal ``(alpha + i beta, alpha - i beta)``.
-_CIRCULAR = np.array([[1.0, 1.0j], [1.0, -1.0j]]) / np.sqrt(2.0)
-_CIRCULAR_8 = np.kron(np.eye(4), _CIRCULAR)
-#: Internal row order (u+, u-, w+, w-, V+, V-, M+, M-): a station adds a gain
-#: times rows 0-3 to rows 4-7 in the same order (V from u, M from w).
-_ROW_ORDER = np.array([0, 1, 2, 3, 6, 7, 4, 5])
-#: Physical (xi, eta, ..., M, V) to internal components: y = _BASIS x (unitary).
-_BASIS = _CIRCULAR_8[_ROW_ORDER]
 
 
 class TransferSystem:
@@ -100,7 +91,8 @@ class TransferSystem:
     Build it with :func:`transfer_system`; evaluate the boundary determinant
     for many trial S at once with :meth:`evaluate`.
 
-    Internally the state is held in circular components (``_CIRCULAR``) and
+    Internally the state is held in circular components
+    (:data:`~asymrotor_cli.solvers.transfer_matrices.INTERNAL_BASIS`) and
     laid out as (8 rows, 8 columns, K trial values): the four propagated
     columns ``Z`` and their S-derivatives ``dZ``.  Each field is held in its
     own principal axes, where it is a real matrix
@@ -416,7 +408,7 @@ class TransferSystem:
             frame = np.concatenate([self._angles[:1], self._angles])[: self.station_count]
             signs = np.array([1.0, -1.0, 1.0, -1.0])
             circular = circular * np.exp(1j * signs[None, :] * frame[:, None])[None]
-        shapes = circular @ _BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
+        shapes = circular @ INTERNAL_BASIS[0:4, 0:4].conj()  # y -> x: x = B^H y, row form
         largest = np.max(np.abs(shapes[:, :, 0:2]), axis=(1, 2))
         fallback = np.max(np.abs(shapes), axis=(1, 2))
         largest = np.where(largest > 0, largest, fallback)
@@ -533,10 +525,7 @@ def transfer_system(model: RotorModel, speed: float | np.ndarray, compiled: bool
         isotropic supports).
     """
     model.require_isotropic_supports("the transfer-matrix chain")
-    internal, angles, physical, lc, eic = scaled_fields(model)
+    internal, angles, physical, _, _ = scaled_fields(model)
     speeds = np.atleast_1d(np.asarray(speed, dtype=float))
-    polynomials = station_gain_polynomials(model, speeds)
-    # V_scaled = V lc^2/EIc and u = lc u_scaled, so Dt scales by lc^3/EIc; M by lc/EIc.
-    polynomials[:, :, 0:2] *= lc**3 / eic
-    polynomials[:, :, 2:4] *= lc / eic
+    polynomials = scaled_station_polynomials(model, speeds)
     return TransferSystem(internal, angles, polynomials, speeds, compiled=compiled, fields_physical=physical)

@@ -22,9 +22,11 @@ from asymrotor_cli.model.rotor import RotorModel
 
 __all__ = [
     "JROT",
+    "INTERNAL_BASIS",
     "field_matrix",
     "internal_field",
     "station_gain_polynomials",
+    "scaled_station_polynomials",
     "physical_block",
     "gain_values",
     "scaled_fields",
@@ -34,6 +36,17 @@ __all__ = [
 #: Multiplication by i on a real 2-vector (xi, eta).
 JROT = np.array([[0.0, -1.0], [1.0, 0.0]])
 _I2 = np.eye(2)
+
+#: Unitary change of basis per (xi, eta) pair to circular components
+#: ``y+ = (xi + i eta)/sqrt 2``, ``y- = (xi - i eta)/sqrt 2``, in which every
+#: station matrix ``alpha I + beta Jrot`` is diagonal ``(alpha + i beta, alpha - i beta)``.
+_CIRCULAR = np.array([[1.0, 1.0j], [1.0, -1.0j]]) / np.sqrt(2.0)
+#: Internal row order (u+, u-, w+, w-, V+, V-, M+, M-): a station adds a gain
+#: times rows 0-3 to rows 4-7 in the same order (V from u, M from w).
+_ROW_ORDER = np.array([0, 1, 2, 3, 6, 7, 4, 5])
+#: Physical state (xi, eta, alpha, beta, M_xi, M_eta, V_xi, V_eta) to the
+#: chain's internal components: ``y = INTERNAL_BASIS x`` (unitary).
+INTERNAL_BASIS = np.kron(np.eye(4), _CIRCULAR)[_ROW_ORDER]
 
 
 def field_matrix(length: float, compliance: np.ndarray, shear_compliance: float) -> np.ndarray:
@@ -156,6 +169,21 @@ def station_gain_polynomials(model: RotorModel, speeds: np.ndarray) -> np.ndarra
     out[:, :, 3, 0] = ca * om - kac
     out[:, :, 3, 1] = om * (2 * jt - jp) - cac
     return out
+
+
+def scaled_station_polynomials(model: RotorModel, speeds: np.ndarray) -> np.ndarray:
+    """:func:`station_gain_polynomials` in the chain's dimensionless units.
+
+    ``V_scaled = V lc^2 / EIc`` and ``u = lc u_scaled``, so the translational
+    gains scale by ``lc^3 / EIc``; ``M_scaled = M lc / EIc`` and the slopes are
+    not scaled, so the rotational ones by ``lc / EIc`` (``lc``, ``EIc`` from
+    :func:`scaled_fields`).  Shape (P, N, 4, 3), as there.
+    """
+    _, _, _, lc, eic = scaled_fields(model)
+    polynomials = station_gain_polynomials(model, speeds)
+    polynomials[:, :, 0:2] *= lc**3 / eic
+    polynomials[:, :, 2:4] *= lc / eic
+    return polynomials
 
 
 def physical_block(plus: complex, minus: complex) -> np.ndarray:

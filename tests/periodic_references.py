@@ -1,0 +1,91 @@
+"""Anisotropic-support rotors and their independent references, shared by the Floquet and Hill tests.
+
+* :func:`jeffcott_with_disk_spring`: the asymmetric Jeffcott rotor of
+  ``builders.jeffcott`` with a stationary spring and damper at the disk
+  (issue 14's closed-form cases).
+* :func:`round_rotor`: six stations, round shaft, anisotropic cross-coupled
+  bearings: time-invariant in the fixed frame.
+* :func:`fixed_frame_eigenvalues`: the constant fixed-frame equations of a
+  round-shaft rotor, assembled here independently of the product.
+* :func:`exponent_mismatch`: the worst distance between two exponent lists,
+  imaginary parts modulo ``2 Omega``, after the best one-to-one matching.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from builders import flexible_rotor, jeffcott
+from scipy.optimize import linear_sum_assignment
+
+from asymrotor_cli.model.rotor import RotorModel, Support, SupportCoefficients
+from asymrotor_cli.solvers.dense_assembly import JROT, shaft_stiffness
+
+BEARING_K = np.array([[6e7, 1e6], [-2e6, 4e7]])  # N/m
+BEARING_C = np.array([[2e3, 100.0], [50.0, 3e3]])  # N s/m
+#: The anisotropic stationary spring whose one band splits into three.
+SPLIT = dict(ksx=2e5, ksy=2e4, damping=5.0)  # N/m, N/m, N s/m
+#: Its band edges [rad/s] by the Floquet reference, checked there against a
+#: fixed-frame DOP853 monodromy (tests/test_floquet.py).
+SPLIT_EDGES = (283.329134396, 310.816778778, 316.827957698, 338.899628624, 346.163304610, 368.668670322)
+
+
+def jeffcott_with_disk_spring(ksx: float, ksy: float, damping: float, anisotropic: bool = True) -> RotorModel:
+    """The Jeffcott rotor with a stationary spring ``diag(ksx, ksy)`` and damper at the disk."""
+    model, _, _ = jeffcott()
+    coefficients = SupportCoefficients.from_matrices([[ksx, 0.0], [0.0, ksy]], damping * np.eye(2))
+    spring = Support("spring", 1, (), (coefficients,), anisotropic=anisotropic)
+    return RotorModel(model.stations, model.fields, (*model.supports, spring))
+
+
+def round_rotor() -> RotorModel:
+    """Six stations, round shaft, every station with mass and a physical rotary inertia."""
+    base = flexible_rotor(stations=6, flat_ratio=1.0)
+    length, diameter = base.fields[0].length, 0.05
+    stations = tuple(
+        replace(s, transverse_inertia=s.transverse_inertia + s.mass * (length**2 / 12 + diameter**2 / 16),
+                polar_inertia=s.polar_inertia + s.mass * diameter**2 / 8)
+        for s in base.stations
+    )
+    bearing = SupportCoefficients.from_matrices(BEARING_K, BEARING_C)
+    supports = tuple(Support(s.name, s.station_index, (), (bearing,), anisotropic=True) for s in base.supports)
+    return RotorModel(stations, base.fields, supports)
+
+
+def fixed_frame_eigenvalues(model: RotorModel, speed: float) -> np.ndarray:
+    """Eigenvalues of the constant fixed-frame equations of a round-shaft rotor [1/s]."""
+    size = 4 * model.station_count
+    mass = np.diag(np.concatenate([[s.mass, s.mass, s.transverse_inertia, s.transverse_inertia]
+                                   for s in model.stations]))
+    stiffness = shaft_stiffness(model)  # a round shaft's is the same in both frames
+    damping = np.zeros((size, size))
+    for i, station in enumerate(model.stations):
+        damping[4 * i + 2 : 4 * i + 4, 4 * i + 2 : 4 * i + 4] = -speed * station.polar_inertia * JROT
+    for support in model.supports:
+        coefficients, i = support.coefficients_at(speed), support.station_index
+        stiffness[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.stiffness_matrix
+        damping[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.damping_matrix
+    inverse = np.linalg.inv(mass)
+    state = np.block([[np.zeros((size, size)), np.eye(size)], [-inverse @ stiffness, -inverse @ damping]])
+    return np.linalg.eigvals(state)
+
+
+def exponent_gaps(found: np.ndarray, reference: np.ndarray, speed: float) -> np.ndarray:
+    """For each found exponent, the distance to the nearest reference one (or its conjugate),
+    imaginary parts modulo ``2 Omega``, relative to max(|S|, Omega)."""
+    pool = np.concatenate([reference, np.conj(reference)])
+    difference = np.asarray(found)[:, None] - pool[None, :]
+    wrapped = difference.imag - 2.0 * speed * np.round(difference.imag / (2.0 * speed))
+    distance = np.min(np.hypot(difference.real, wrapped), axis=1)
+    return distance / np.maximum(np.abs(found), speed)
+
+
+def exponent_mismatch(exponents: np.ndarray, reference: np.ndarray, speed: float) -> float:
+    """Largest |s - S| (imaginary part modulo 2 Omega) over the best matching, / max(|S|, Omega)."""
+    difference = exponents[:, None] - reference[None, :]
+    wrapped = difference.imag - 2.0 * speed * np.round(difference.imag / (2.0 * speed))
+    distance = np.hypot(difference.real, wrapped)
+    rows, columns = linear_sum_assignment(distance)
+    scale = np.maximum(np.abs(reference[columns]), speed)
+    return float(np.max(distance[rows, columns] / scale))
