@@ -308,3 +308,33 @@ def test_model_text_shows_the_full_matrices_of_an_anisotropic_rotor(tmp_path) ->
     assert header.split()[6:] == ["kxx_N/m", "kxy_N/m", "kyx_N/m", "kyy_N/m",
                                   "cxx_Ns/m", "cxy_Ns/m", "cyx_Ns/m", "cyy_Ns/m"]
     assert [float(v) for v in left.split()[6:]] == [2e7, 3e6, -1e6, 1e7, 300.0, 0.0, 40.0, 500.0]
+
+
+def test_eig_reports_the_exponents_of_hills_method(tmp_path) -> None:
+    """Reference: find_periodic_roots on the loaded model (tests/test_hill.py checks it against Floquet)."""
+    import json
+    import subprocess
+    import sys
+
+    from asymrotor_cli.rotorfile.loading import load_rotor
+    from asymrotor_cli.solvers.periodic_roots import exponent_count, find_periodic_roots
+
+    rotor = _rotor(tmp_path, ANISOTROPIC)
+    speed = 6000 * math.pi / 30
+    expected = find_periodic_roots(load_rotor(rotor), speed)
+    command = [sys.executable, "-m", "asymrotor_cli.cli", "eig", str(rotor), "--speed-rpm", "6000"]
+    done = subprocess.run([*command, "--json"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)
+    # a round shaft: time-invariant in the fixed frame, exact with one harmonic either side
+    assert record["method"] == "hill" and record["harmonics"] == expected.harmonics == 1
+    assert record["exponent_count"] == exponent_count(expected.values, speed)
+    values = np.array([complex(r["real_per_s"], r["imag_rotating_rad_per_s"]) for r in record["roots"]])
+    np.testing.assert_allclose(values, expected.values, rtol=1e-12, atol=1e-9)
+    for root in record["roots"]:
+        assert root["multiplier_modulus"] == pytest.approx(math.exp(root["real_per_s"] * math.pi / speed), rel=1e-12)
+        assert 0.0 < root["principal_harmonic_share"] <= 1.0
+    text = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert text.returncode == 0, text.stderr
+    assert f"(method hill, N = {expected.harmonics}: harmonics" in text.stdout
+    assert "principal frequency" in text.stdout

@@ -150,7 +150,38 @@ def _floquet(rotor: Path, rotor_model: Any, speed_rpm: float, json_: bool) -> No
     typer.echo("\n".join(lines))
 
 
+def _hill_text(rotor: Path, root_set: Any) -> str:
+    """``eig`` on anisotropic supports: exponents by Hill's method, with multipliers and principal harmonics."""
+    from asymrotor_cli.outputs.json_records import eig_record
+
+    record = eig_record(root_set)
+    state = "complete" if root_set.complete else "INCOMPLETE"
+    verdict = "UNSTABLE" if record["unstable_count"] else "stable"
+    growth = record["max_real_per_s"]
+    lines = [
+        f"{rotor.name} at {record['speed_rpm']:.6g} rpm: {len(root_set.roots)} roots standing for "
+        f"{record['exponent_count']} characteristic exponents (method hill, N = {root_set.harmonics}: harmonics "
+        f"-{root_set.harmonics}..{root_set.harmonics} of 2 Omega; search {state}, "
+        f"|Im S| <= {root_set.region.max_imag:.6g} rad/s)",
+        f"  {verdict}: {record['unstable_count']} unstable exponent(s); largest growth rate "
+        f"{growth if growth is not None else float('nan'):.6g} 1/s",
+        "  whirl_hz, log_dec and zeta refer to the principal frequency: the dominant whirl component of the "
+        "principal harmonic n (which turns at S + 2 i n Omega); |mu| is the multiplier modulus over pi/Omega",
+        f"  {'real_per_s':>13} {'imag_rot_rad_s':>15} {'|mu|':>11} {'n':>3} {'share':>6} {'whirl_hz':>11}"
+        f" {'whirl':>9} {'log_dec':>10} {'zeta':>10}",
+    ]
+    for r, e in zip(root_set.roots, record["roots"]):
+        lines.append(
+            f"  {r.real_per_s:>13.6g} {r.imag_rotating_rad_per_s:>15.8g} {e['multiplier_modulus']:>11.7g}"
+            f" {r.harmonic_order:>3d} {r.harmonic_share:>6.3f} {r.whirl_frequency_hz:>11.6g}"
+            f" {r.whirl:>9} {r.log_decrement:>10.4g} {r.damping_ratio:>10.4g}"
+        )
+    return "\n".join(lines)
+
+
 def _eig_text(rotor: Path, root_set: Any) -> str:
+    if root_set.method == "hill":
+        return _hill_text(rotor, root_set)
     state = "complete" if root_set.complete else "INCOMPLETE"
     lines = [
         f"{rotor.name} at {root_set.speed * RPM_PER_RAD_S:.6g} rpm: {len(root_set.roots)} roots "

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,7 @@ from asymrotor_cli.outputs.formatting import RPM_PER_RAD_S, reference_values
 
 __all__ = [
     "root_record",
+    "periodic_root_record",
     "eig_record",
     "floquet_record",
     "threshold_record",
@@ -53,9 +55,46 @@ def root_record(root: Any) -> dict[str, Any]:
     }
 
 
+def periodic_root_record(root: Any) -> dict[str, Any]:
+    """One characteristic exponent of a periodic system (Hill's method) as a JSON-ready dict.
+
+    Besides :func:`root_record`'s fields (whose whirl frequency, log
+    decrement and damping ratio refer to the principal frequency): the
+    multiplier modulus over the period ``pi / Omega`` and the principal
+    harmonic (order n, turning at ``S + 2 i n Omega``) with its energy share.
+    """
+    record = root_record(root)
+    record.update(
+        multiplier_modulus=_finite(math.exp(root.real_per_s * math.pi / root.speed)) if root.speed > 0 else None,
+        principal_harmonic=int(root.harmonic_order),
+        principal_harmonic_share=_finite(root.harmonic_share),
+    )
+    return record
+
+
 def eig_record(root_set: Any) -> dict[str, Any]:
-    """The roots at one speed, for ``eig --json``."""
+    """The roots at one speed, for ``eig --json``.
+
+    A set found by Hill's method (``method == "hill"``) also gives the N of
+    its harmonics, the number of exponents its roots stand for, the number
+    of unstable ones and the largest growth rate, and each root as
+    :func:`periodic_root_record`.
+    """
     region = root_set.region
+    if root_set.method == "hill":
+        from asymrotor_cli.solvers.periodic_roots import exponent_count
+
+        record = eig_record(replace(root_set, method="tmm"))
+        unstable = [r.value for r in root_set.unstable]
+        record.update(
+            method="hill",
+            harmonics=root_set.harmonics,
+            exponent_count=exponent_count(np.array([r.value for r in root_set.roots]), root_set.speed),
+            unstable_count=exponent_count(np.array(unstable, dtype=complex), root_set.speed),
+            max_real_per_s=_finite(root_set.max_real),
+            roots=[periodic_root_record(r) for r in root_set.roots],
+        )
+        return record
     return {
         "speed_rpm": root_set.speed * RPM_PER_RAD_S,
         "method": root_set.method,

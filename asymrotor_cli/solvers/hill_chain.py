@@ -40,11 +40,19 @@ with it: ``p -> p exp(-2 i theta)``), the S-derivative is carried along, and
 the 4(2N+1) columns are re-orthonormalised (Householder QR) when one has grown
 past ``GROWTH_LIMIT`` or after ``QR_STRIDE`` stations, the discarded
 triangular factors accumulated in ``log_scale``.
+
+:meth:`HillSystem.evaluate` runs compiled (:mod:`asymrotor_cli.solvers.hill_kernel`,
+numba) whenever the time-invariant chain does (:func:`~asymrotor_cli.solvers.transfer.chain_in_use`:
+numba importable, ``ASYMROTOR_KERNEL=numpy`` not set); the numpy loop here is
+the reference and the fallback, and :meth:`HillSystem.harmonic_modes` always
+runs it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 
@@ -53,7 +61,7 @@ from asymrotor_cli.solvers.determinant_values import (
     DeterminantValues,
     boundary_log_derivative,
 )
-from asymrotor_cli.solvers.transfer import GROWTH_LIMIT, QR_STRIDE
+from asymrotor_cli.solvers.transfer import GROWTH_LIMIT, QR_STRIDE, chain_in_use
 from asymrotor_cli.solvers.transfer_matrices import (
     INTERNAL_BASIS,
     scaled_fields,
@@ -166,6 +174,10 @@ class HillSystem:
         Running speeds [rad/s], shape (P,).
     harmonics : int
         N: harmonics -N..N are kept.
+    compiled : bool, optional
+        Evaluate with the compiled chain where it is available (default);
+        False keeps the numpy implementation (the reference the kernel is
+        tested against).
     """
 
     def __init__(
@@ -177,6 +189,7 @@ class HillSystem:
         coupled: np.ndarray,
         speeds: np.ndarray,
         harmonics: int,
+        compiled: bool = True,
     ):
         if harmonics < 0:
             raise ValueError(f"harmonics must be >= 0, got {harmonics}")
@@ -189,6 +202,9 @@ class HillSystem:
         self._angles = angles
         steps = np.diff(angles, prepend=angles[:1]) if angles.size else angles
         self._turned = steps != 0.0
+        self._turns = np.ascontiguousarray(
+            np.stack([np.cos(steps), np.sin(steps), self._turned.astype(float)], axis=1).reshape(-1, 3)
+        )
         signs = np.tile([-1.0, 1.0], 4)
         self._row_phases = np.exp(1j * signs[None, :] * steps[:, None])[:, :, None, None, None]
         # the frame each station is held in: field n-1's axes (station 0: field 0's)
@@ -208,6 +224,12 @@ class HillSystem:
         self._dofs = 4
         if self.station_count == 1 and not np.any(self._gains[:, :, 2:4]):
             self._dofs = 2
+        self._kernel = _hill_kernel() if compiled else None
+
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`evaluate` runs the compiled chain (:mod:`asymrotor_cli.solvers.hill_kernel`)."""
+        return self._kernel is not None
 
     @property
     def size(self) -> int:
@@ -320,6 +342,13 @@ class HillSystem:
         s = np.atleast_1d(np.asarray(s, dtype=complex)).ravel()
         group = self._speed_indices(group, s.shape)
         k = s.size
+        if self._kernel is not None:
+            boundary, dboundary, log_scale, shift = self._kernel.propagate_with_derivative(
+                self._fields, self._turns, self._gains, self._couplings, self._coupled, self.orders,
+                self.speeds, s, group, self._dofs, QR_STRIDE, GROWTH_LIMIT,
+            )  # fmt: skip
+            log_derivative = boundary_log_derivative(boundary, dboundary) + shift
+            return DeterminantValues(s, np.linalg.det(boundary), log_scale, log_derivative)
         det_scaled = np.empty(k, dtype=complex)
         log_scale = np.empty(k, dtype=complex)
         log_derivative = np.empty(k, dtype=complex)
@@ -374,7 +403,21 @@ class HillSystem:
         return HarmonicModes(self.orders.copy(), out / largest[:, None, None, None])
 
 
-def hill_system(model: RotorModel, speed: float | np.ndarray, harmonics: int) -> HillSystem:
+@lru_cache(maxsize=1)
+def _hill_kernel() -> ModuleType | None:
+    """:mod:`asymrotor_cli.solvers.hill_kernel` when the compiled chains run, else None.
+
+    The rule (and the fallback warning) of the time-invariant chain; imported
+    on first use, as numba takes a few tenths of a second to import.
+    """
+    if chain_in_use()[0] != "compiled":
+        return None
+    from asymrotor_cli.solvers import hill_kernel
+
+    return hill_kernel if hill_kernel.available() else None
+
+
+def hill_system(model: RotorModel, speed: float | np.ndarray, harmonics: int, compiled: bool = True) -> HillSystem:
     """The scaled harmonic transfer chain of a rotor at one or several speeds.
 
     Parameters
@@ -385,6 +428,9 @@ def hill_system(model: RotorModel, speed: float | np.ndarray, harmonics: int) ->
         Running speed(s) Omega [rad/s].
     harmonics : int
         N: the harmonics -N..N of ``2 Omega`` are kept.
+    compiled : bool, optional
+        Evaluate with the compiled chain where it is available
+        (:func:`~asymrotor_cli.solvers.transfer.chain_in_use`).
 
     Returns
     -------
@@ -398,4 +444,4 @@ def hill_system(model: RotorModel, speed: float | np.ndarray, harmonics: int) ->
     for support in model.supports:
         if support.anisotropic:
             coupled[support.station_index] = True
-    return HillSystem(internal, angles, polynomials, couplings, coupled, speeds, harmonics)
+    return HillSystem(internal, angles, polynomials, couplings, coupled, speeds, harmonics, compiled=compiled)
