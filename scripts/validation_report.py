@@ -364,7 +364,8 @@ def compute(workers: int, only: set[str] | None = None) -> dict[str, Any]:
     specs += [("table1", (n,)) for n in R.CONFIGS]
     specs += [("fig5", (n, d)) for n in (1, 2) for d in FIG5_DIAMETERS]
     specs += [("mesh", (m,)) for m in MESHES]
-    specs += [("dense", (p.stem,)) for p in sorted(ROTORS.glob("*.yaml"))]
+    # the dense method is time-invariant: rotors on anisotropic supports are checked against Floquet instead
+    specs += [("dense", (p.stem,)) for p in sorted(ROTORS.glob("*.yaml")) if not load_rotor(p).has_anisotropic_supports()]
     specs += [("fig10", ()), ("jeffcott", ()), ("pinned", ())]
     specs += [("viscosity", (3, 7.0)), ("viscosity", (1, 7.0)), ("variant", ("uniform_shaft",))]
     specs += [("response", (a,)) for a in (0.0, 45.0, 90.0)]

@@ -25,7 +25,9 @@ from asymrotor_cli.solvers import transfer_kernel
 from asymrotor_cli.solvers.transfer import chain_in_use, planned_chain, transfer_system
 
 ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = sorted((ROOT / "rotors").glob("*.yaml"))
+#: the bundled rotors on isotropic supports (the time-invariant chain); those on
+#: anisotropic supports take Hill's chain (tests/test_hill_kernel.py)
+BUNDLED = [p for p in sorted((ROOT / "rotors").glob("*.yaml")) if not load_rotor(p).has_anisotropic_supports()]
 
 compiled_expected = pytest.mark.skipif(
     planned_chain()[0] != "compiled", reason=f"numpy chain planned: {planned_chain()[1]}"

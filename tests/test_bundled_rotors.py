@@ -5,6 +5,12 @@ Reference: the dense global-matrix formulation of the same lumped model
 but the model.  Tolerance: a relative 1e-8 on every root (issue 2).  The speeds
 include the least stable one of a coarse sweep, so unstable rotors are checked
 inside their unstable range.
+
+A bundled rotor on anisotropic supports (rotors/generator_journal.yaml) has no
+time-invariant dense roots: its exponents by Hill's method are checked against
+the Floquet reference of the dense model (asymrotor_cli.solvers.floquet) inside
+its unstable range, every exponent to 1e-6 relative and the least stable to 1e-8,
+with the same number of unstable exponents.
 """
 
 from __future__ import annotations
@@ -41,7 +47,11 @@ def check_speeds(model, speeds, top):
     return tmm
 
 
-@pytest.mark.parametrize("path", ROTORS, ids=[p.stem for p in ROTORS])
+ISOTROPIC = [p for p in ROTORS if not load_rotor(p).has_anisotropic_supports()]
+ANISOTROPIC = [p for p in ROTORS if p not in ISOTROPIC]
+
+
+@pytest.mark.parametrize("path", ISOTROPIC, ids=[p.stem for p in ISOTROPIC])
 def test_tmm_equals_dense_on_bundled_rotor(path: Path) -> None:
     model = load_rotor(path)
     lo, hi = model.speed_range
@@ -63,3 +73,23 @@ def test_tmm_equals_dense_inside_the_appendix_a_unstable_band() -> None:
     speeds = [900.0, 943.0, 990.0]
     results = check_speeds(model, speeds, 1200.0)
     assert all(r.max_real > 0 for r in results)
+
+
+@pytest.mark.parametrize("path", ANISOTROPIC, ids=[p.stem for p in ANISOTROPIC])
+def test_hill_equals_floquet_on_bundled_rotor(path: Path) -> None:
+    from periodic_references import exponent_gaps
+
+    from asymrotor_cli.solvers.floquet import floquet_exponents
+    from asymrotor_cli.solvers.periodic_roots import exponent_count
+
+    model = load_rotor(path)
+    lo, hi = model.speed_range
+    speed = lo + 0.9 * (hi - lo)  # inside the unstable range of generator_journal (4237 rpm up)
+    [found] = find_roots_series(model, [speed])
+    reference = floquet_exponents(model, speed)
+    assert found.method == "hill" and found.complete, found.warnings
+    assert np.max(exponent_gaps(found.values, reference.exponents, speed)) < 1e-6
+    assert exponent_gaps(np.array([found.least_stable.value]), reference.exponents, speed)[0] < 1e-8
+    assert found.max_real == pytest.approx(reference.max_real, rel=1e-8)
+    unstable = exponent_count(np.array([r.value for r in found.unstable]), speed)
+    assert unstable == reference.unstable_count >= 1

@@ -47,7 +47,9 @@ from asymrotor_cli.solvers.roots import find_roots
 from asymrotor_cli.solvers.transfer import transfer_system
 
 ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = sorted((ROOT / "rotors").glob("*.yaml"))
+#: the bundled rotors on isotropic supports (the time-invariant chain); those on
+#: anisotropic supports take Hill's chain (tests/test_hill_kernel.py)
+BUNDLED = [p for p in sorted((ROOT / "rotors").glob("*.yaml")) if not load_rotor(p).has_anisotropic_supports()]
 
 pytestmark = pytest.mark.skipif(not transfer_kernel.available(), reason="numba not importable or disabled")
 

@@ -156,16 +156,45 @@ def _hermite_maximum(low: float, high: float, slope_low: float, slope_high: floa
     return best
 
 
-def _separations(values: np.ndarray) -> np.ndarray:
-    """Distance of each root to the nearest other root, conjugates included [1/s]."""
+#: A root of a periodic system (Hill's method) within this of ``Im S = k Omega``,
+#: relative to max(|S|, Omega), is its own conjugate modulo ``2 i Omega``
+#: (real for even k, locked inside a band for odd k).
+SELF_CONJUGATE_TOLERANCE: float = 1e-9
+
+
+def _self_conjugate(values: np.ndarray, speed: float, periodic: bool) -> np.ndarray:
+    """Whether each root is its own conjugate: real, or for a periodic system at ``Im S = k Omega``."""
+    if not periodic:
+        return values.imag == 0.0
+    k = np.round(values.imag / speed)
+    return np.abs(values.imag - k * speed) <= SELF_CONJUGATE_TOLERANCE * np.maximum(np.abs(values), speed)
+
+
+def _images(values: np.ndarray, slopes: np.ndarray, speed: float, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Each root's conjugate image nearest to it, and that image's dS/dOmega.
+
+    For a time-invariant system the conjugate; for a periodic one the
+    conjugate shifted by ``2 i k Omega`` (``k = round(Im S / Omega)``), an
+    equivalent exponent: a root about to lock at ``Im S = Omega`` meets that
+    image as a complex root meets its conjugate on the real axis.
+    """
+    if not periodic:
+        return values.conj(), slopes.conj()
+    k = np.round(values.imag / speed)
+    return values.conj() + 2j * k * speed, slopes.conj() + 2j * k
+
+
+def _separations(values: np.ndarray, speed: float, periodic: bool) -> np.ndarray:
+    """Distance of each root to the nearest other root, conjugate images included [1/s]."""
     if values.size == 0:
         return values.real
     n = values.size
-    pool = np.concatenate([values, values.conj()])
+    images, _ = _images(values, np.zeros_like(values), speed, periodic)
+    pool = np.concatenate([values, images])
     gaps = np.abs(values[:, None] - pool[None, :])
     gaps[np.arange(n), np.arange(n)] = np.inf
-    real = np.flatnonzero(values.imag == 0.0)
-    gaps[real, real + n] = np.inf  # a real root is its own conjugate
+    own = np.flatnonzero(_self_conjugate(values, speed, periodic))
+    gaps[own, own + n] = np.inf  # a real (or locked) root is its own conjugate
     return np.min(gaps, axis=1)
 
 
@@ -200,6 +229,9 @@ def _interval_plan(evaluator: RootEvaluator, a: float, b: float) -> _IntervalPla
     else:
         ta = np.full(sa.size, evaluator.real_tolerance)
         tb = np.full(sb.size, evaluator.real_tolerance)
+    periodic = low_set.method == "hill"
+    own_a = _self_conjugate(sa, a, periodic)
+    own_b = _self_conjugate(sb, b, periodic)
     matched_a = np.zeros(sa.size, dtype=bool)
     matched_b = np.zeros(sb.size, dtype=bool)
     followed: list[tuple[int, int]] = []
@@ -211,11 +243,11 @@ def _interval_plan(evaluator: RootEvaluator, a: float, b: float) -> _IntervalPla
             cost = np.abs(ahead[:, None] - sb[None, :]) + np.abs(back[None, :] - sa[:, None])
         cost = np.where(np.isfinite(cost), cost, 1e300)
         rows, cols = linear_sum_assignment(cost)
-        gap_a, gap_b = _separations(sa), _separations(sb)
+        gap_a, gap_b = _separations(sa, a, periodic), _separations(sb, b, periodic)
         for i, j in zip(rows, cols):
             if not cost[i, j] <= MATCH_FRACTION * min(gap_a[i], gap_b[j]):
                 continue
-            if (sa[i].imag == 0.0) != (sb[j].imag == 0.0):
+            if own_a[i] != own_b[j]:
                 continue
             matched_a[i] = matched_b[j] = True
             trapezoid = abs(sb[j] - sa[i] - 0.5 * h * (da[i] + db[j]))
@@ -227,9 +259,11 @@ def _interval_plan(evaluator: RootEvaluator, a: float, b: float) -> _IntervalPla
                 followed.append((int(i), int(j)))
     irregular = False
     unresolved = False
-    for values, slope, tol, matched, others in ((sa, da, ta, matched_a, sb), (sb, db, tb, matched_b, sa)):
-        pool = np.concatenate([values, values.conj()])
-        pool_slopes = np.concatenate([slope, slope.conj()])
+    ends = ((sa, da, ta, matched_a, sb, own_a, a), (sb, db, tb, matched_b, sa, own_b, b))
+    for values, slope, tol, matched, others, own, speed in ends:
+        images, image_slopes = _images(values, slope, speed, periodic)
+        pool = np.concatenate([values, images])
+        pool_slopes = np.concatenate([slope, image_slopes])
         for k in np.flatnonzero(~matched):
             value = values[k]
             if value.real > tol[k]:
@@ -240,12 +274,13 @@ def _interval_plan(evaluator: RootEvaluator, a: float, b: float) -> _IntervalPla
                 nearest = others[np.argmin(np.abs(others - value))] if others.size else value
                 rate = (nearest.real - value.real) / h
             # a neighbour within reach of the root's motion is the partner it meets or
-            # leaves (a conjugate for a complex root about to reach the real axis);
+            # leaves (a conjugate for a complex root about to reach the real axis, its
+            # image for a root of a periodic system about to lock at Im S = Omega);
             # farther, the root enters or leaves the region alone
             gaps = np.abs(pool - value)
             gaps[k] = np.inf
-            if value.imag == 0.0:
-                gaps[k + values.size] = np.inf  # a real root is its own conjugate
+            if own[k]:
+                gaps[k + values.size] = np.inf  # a real (or locked) root is its own conjugate
             partner = int(np.argmin(gaps)) if gaps.size else -1
             if partner >= 0 and gaps[partner] <= 4.0 * motion:
                 mate = pool[partner]
