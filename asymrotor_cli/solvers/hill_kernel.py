@@ -1,45 +1,59 @@
 """Compiled inner loop of Hill's harmonic transfer chain (numba).
 
 :meth:`asymrotor_cli.solvers.hill_chain.HillSystem.evaluate` carries, for
-every trial value ``S``, the state ``Z`` (8 rows, H = 2N+1 harmonics, M = 4H
-columns) and ``dZ/dS`` through the stations and fields: at N = 2 that is 200
-complex columns of 8 rows per trial value, and nearly all the time goes into
-the fields.  In numpy each station and field is a handful of passes over the
-state of a whole chunk of trial values, most of it through memory; this
-module does the same arithmetic compiled, one trial value at a time, with
-the state of that trial value (2 x 8 x 2HM doubles: 51 KiB with both
-buffers at N = 2) in the first-level cache.
+every trial value ``S``, the state ``Z`` (8 rows by H = 2N+1 harmonics, M =
+4H columns) and ``dZ/dS`` through the stations and fields: at N = 2 that is
+2M = 40 complex columns of 40 entries per trial value, 25 times the state of
+the time-invariant chain.  In numpy every station and field is a handful of
+passes over the state of a whole chunk of trial values, most of them
+through memory; this module does the same arithmetic compiled, one trial
+value at a time, its state (26 KiB at N = 2) in the first-level cache.
 
-Unlike :mod:`asymrotor_cli.solvers.transfer_kernel`, whose 8 columns are too
-few, the loops that LLVM vectorises here run over the columns of all
-harmonics: a field acts alike on every harmonic and every column, so each of
-its rows is one loop over ``2 H M`` contiguous values, with only the 28
-entries of ``FIELD_PATTERN``; and no lanes are wasted on a partly filled last
-block of trial values.  The state is held as real and imaginary parts
-stacked, ``(2, 8, H * 2M)``, the column index running over (harmonic,
-column of ``[Z | dZ]``).
+With that many columns per trial value the vectors run over the columns,
+not over trial values as in :mod:`asymrotor_cli.solvers.transfer_kernel`
+(which carries only 8): the state is a flat array of blocks of ``LANES``
+columns of one harmonic, each block holding four planes (real and imaginary
+parts of ``Z`` and of ``dZ``) of 8 rows of its columns, then their squared
+norms.  A station and the field after it are one pass over the blocks
+(:func:`_station_field`): per column the 32 values are loaded, turned to
+the field's principal axes where they turn, given the station's gains and
+passed through the field with only the 28 entries of ``FIELD_PATTERN``, and
+stored back in place.  The columns of a block are an unrolled loop at
+constant offsets from the block's start, which LLVM's SLP vectoriser turns
+into vector code without run-time alias checks (loops over a run-time
+count of such short runs were left scalar, or spent their time in the
+checks and scalar remainders: measured).  ``LANES`` = 4, a 256-bit vector:
+the 4 (2N+1) columns of a harmonic fill whole blocks, and on the AMD EPYC it
+was measured on (which splits 512-bit vectors) 4 was 8 % faster than 8 with
+its padding (24 of 20 columns at N = 2).  A lone station without slopes
+(2 columns per harmonic) pads its harmonics' blocks with zero columns.
 
-Per station, as in the numpy chain (:mod:`asymrotor_cli.solvers.hill_chain`):
+Per station, as in the numpy chain of :mod:`asymrotor_cli.solvers.hill_chain`:
 
-* the isotropic dynamic stiffness of harmonic ``h`` at ``S_h = S + 2 i n_h
-  Omega`` (and its S-derivative) on that harmonic's block;
-* at a station with an anisotropic support the harmonic coupling: the ``V+``
-  row of harmonic h gets ``-(a0 + a1 S_h) u-`` of harmonic h+1, the ``V-`` row
-  ``-(b0 + b1 S_h) u+`` of harmonic h-1, with their derivatives;
-* then the turn to the next field's principal axes (a diagonal phase), the
-  real field on every harmonic block, and a normalisation (:func:`_orthonormalise`)
-  when a column of ``Z`` has grown past the growth limit or after the stride.
+* at a station with an anisotropic support, the harmonic coupling
+  (:func:`_couple`): the ``V+`` row of harmonic h gets ``-(a0 + a1 S_h) u-``
+  of harmonic h+1, the ``V-`` row ``-(b0 + b1 S_h) u+`` of harmonic h-1,
+  ``dZ`` also the derivative ``-a1 u-``, ``-b1 u+``;
+* the isotropic dynamic stiffness of each harmonic at ``S_h = S + 2 i n_h
+  Omega`` and its S-derivative (:func:`_gains`);
+* the turn to the next field's principal axes (a diagonal phase, which
+  commutes with the isotropic station but not with the coupling), the real
+  field, and a normalisation when a column of ``Z`` has grown past the
+  growth limit or after the stride.
 
-The normalisation is Gram-Schmidt applied twice (classical, its projections
-vectorised over the columns) to the M columns of length 8H, ``dZ -> dZ
-R^-1`` and its part ``Q (Q^H dZ)`` taken out with its trace added to the
-log-derivative shift, as in the numpy chain (which uses Householder QR and
-decides for a chunk of trial values at once where this module decides for
-each trial value: the two agree to rounding, ``tests/test_hill_kernel.py``).
+The normalisation (:func:`_orthonormalise`) copies the columns out of the
+blocks, orthonormalises the M columns of ``Z`` (modified Gram-Schmidt,
+applied twice to each column), takes ``dZ -> W = dZ R^-1`` and its part
+``Q (Q^H W)`` out of ``W``, adding its trace to the log-derivative shift,
+and accumulates ``log det R``: the numerics of the numpy chain, which uses
+Householder QR and decides for a chunk of trial values at once where this
+module decides for each trial value.  The two agree to rounding
+(``tests/test_hill_kernel.py``).
 
 Availability is that of :mod:`asymrotor_cli.solvers.transfer_kernel` (numba
-importable, ``ASYMROTOR_KERNEL=numpy`` not set); the compiled code is cached
-on disk (numba ``cache=True``).
+importable, ``ASYMROTOR_KERNEL=numpy`` not set).  The compiled code is
+cached on disk (numba ``cache=True``): the first call after installation
+compiles for several seconds.
 """
 
 from __future__ import annotations
@@ -48,7 +62,17 @@ import numpy as np
 
 from asymrotor_cli.solvers.transfer_kernel import available, unavailable_reason
 
-__all__ = ["available", "propagate_with_derivative", "unavailable_reason"]
+__all__ = ["BLOCK", "LANES", "NORM", "PLANE", "available", "propagate_with_derivative", "unavailable_reason"]
+
+#: Columns per block of the state (one vector of 4 doubles): each harmonic's
+#: M columns are padded with zero columns to a whole number of blocks.
+LANES = 4
+#: Doubles per plane of a block (Z real, Z imaginary, dZ real, dZ imaginary): 8 rows of LANES.
+PLANE = 8 * LANES
+#: Offset in a block of the squared norms of its columns of ``Z`` (one row of LANES after the planes).
+NORM = 4 * PLANE
+#: Doubles per block: four planes and the norms.
+BLOCK = NORM + LANES
 
 if available():
     import numba
@@ -56,21 +80,23 @@ if available():
     _jit = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
     #: the normalisation's sums over columns vectorise only when they may be reassociated
     _jit_sums = numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
+    _inline = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy", inline="always")
 else:  # pragma: no cover - exercised with ASYMROTOR_KERNEL=numpy
 
     def _jit(function):
         return function
 
-    _jit_sums = _jit
+    _jit_sums = _inline = _jit
 
 
 @_jit
 def _gains(coefficients, couplings, station, group, s, omega, orders, gains, links):
     """Station gains of every harmonic at ``S_h``, and the couplings, for one trial value.
 
-    ``gains`` (2, H, 4) complex: the row gains ``c0 + c1 S_h + c2 S_h^2`` and
-    their S-derivatives; ``links`` (4, H) complex: ``a(S_h)``, ``a1``,
-    ``b(S_h)``, ``b1``.
+    ``gains`` (H, 16) real: by harmonic, the real parts of the row gains
+    ``c0 + c1 S_h + c2 S_h^2`` (V+, V-, M+, M-), their imaginary parts, and
+    the same of their S-derivatives; ``links`` (4, H) complex: ``a(S_h)``,
+    ``a1``, ``b(S_h)``, ``b1``.
     """
     for h in range(orders.shape[0]):
         x = s + 2j * orders[h] * omega
@@ -78,8 +104,12 @@ def _gains(coefficients, couplings, station, group, s, omega, orders, gains, lin
             c0 = coefficients[0, station, row, group]
             c1 = coefficients[1, station, row, group]
             c2 = coefficients[2, station, row, group]
-            gains[0, h, row] = c0 + x * (c1 + x * c2)
-            gains[1, h, row] = c1 + 2.0 * x * c2
+            g = c0 + x * (c1 + x * c2)
+            dg = c1 + 2.0 * x * c2
+            gains[h, row] = g.real
+            gains[h, 4 + row] = g.imag
+            gains[h, 8 + row] = dg.real
+            gains[h, 12 + row] = dg.imag
         a1 = couplings[group, station, 0, 1]
         b1 = couplings[group, station, 1, 1]
         links[0, h] = couplings[group, station, 0, 0] + a1 * x
@@ -89,209 +119,274 @@ def _gains(coefficients, couplings, station, group, s, omega, orders, gains, lin
 
 
 @_jit
-def _station(x, gains, harmonics, columns):
-    """Isotropic station on the state x in place: (V, M) += gain (u, w); dZ also += dgain Z."""
-    width = 2 * columns
-    for h in range(harmonics):
-        z0 = h * width
-        d0 = z0 + columns
-        for row in range(4):
-            g_re, g_im = gains[0, h, row].real, gains[0, h, row].imag
-            e_re, e_im = gains[1, h, row].real, gains[1, h, row].imag
-            for c in range(z0, z0 + columns):
-                ur, ui = x[0, row, c], x[1, row, c]
-                x[0, 4 + row, c] += g_re * ur - g_im * ui
-                x[1, 4 + row, c] += g_re * ui + g_im * ur
-            for c in range(columns):
-                ur, ui = x[0, row, d0 + c], x[1, row, d0 + c]
-                zr, zi = x[0, row, z0 + c], x[1, row, z0 + c]
-                x[0, 4 + row, d0 + c] += g_re * ur - g_im * ui + e_re * zr - e_im * zi
-                x[1, 4 + row, d0 + c] += g_re * ui + g_im * ur + e_re * zi + e_im * zr
+def _couple_block(x, target, source, target_row, source_row, gain, dgain):
+    """Row ``target_row`` of block ``target`` -= gain row ``source_row`` of block ``source`` (dZ: + dgain Z)."""
+    g_re, g_im, e_re, e_im = gain.real, gain.imag, dgain.real, dgain.imag
+    o = target * BLOCK + target_row * LANES
+    i = source * BLOCK + source_row * LANES
+    for l in range(LANES):
+        zr, zi = x[i + l], x[i + PLANE + l]
+        dr, di = x[i + 2 * PLANE + l], x[i + 3 * PLANE + l]
+        x[o + l] -= g_re * zr - g_im * zi
+        x[o + PLANE + l] -= g_re * zi + g_im * zr
+        x[o + 2 * PLANE + l] -= g_re * dr - g_im * di + e_re * zr - e_im * zi
+        x[o + 3 * PLANE + l] -= g_re * di + g_im * dr + e_re * zi + e_im * zr
 
 
 @_jit
-def _couple_rows(x, target, source, target_block, source_block, gain, dgain, columns):
-    """Row ``target`` of one harmonic block -= gain row ``source`` of another; dZ with the derivative."""
-    g_re, g_im = gain.real, gain.imag
-    e_re, e_im = dgain.real, dgain.imag
-    for c in range(columns):
-        ur, ui = x[0, source, source_block + c], x[1, source, source_block + c]
-        x[0, target, target_block + c] -= g_re * ur - g_im * ui
-        x[1, target, target_block + c] -= g_re * ui + g_im * ur
-    for c in range(columns):
-        zr, zi = x[0, source, source_block + c], x[1, source, source_block + c]
-        ur, ui = x[0, source, source_block + columns + c], x[1, source, source_block + columns + c]
-        x[0, target, target_block + columns + c] -= g_re * ur - g_im * ui + e_re * zr - e_im * zi
-        x[1, target, target_block + columns + c] -= g_re * ui + g_im * ur + e_re * zi + e_im * zr
-
-
-@_jit
-def _couple(x, links, harmonics, columns):
+def _couple(x, links, harmonics, per_harmonic):
     """Harmonic coupling of an anisotropic support, in place.
 
-    ``V+`` of harmonic h -= ``a(S_h) u-`` of harmonic h+1; ``V-`` of harmonic
-    h -= ``b(S_h) u+`` of harmonic h-1 (rows 4, 1, 5, 0 in internal order).
+    ``V+`` (row 4) of harmonic h -= ``a(S_h) u-`` (row 1) of harmonic h+1;
+    ``V-`` (row 5) of harmonic h -= ``b(S_h) u+`` (row 0) of harmonic h-1;
+    the derivative columns also get the gain's derivative times ``Z``.
     """
-    width = 2 * columns
     for h in range(harmonics - 1):
-        _couple_rows(x, 4, 1, h * width, (h + 1) * width, links[0, h], links[1, h], columns)
+        for block in range(per_harmonic):
+            target, source = h * per_harmonic + block, (h + 1) * per_harmonic + block
+            _couple_block(x, target, source, 4, 1, links[0, h], links[1, h])
     for h in range(1, harmonics):
-        _couple_rows(x, 5, 0, h * width, (h - 1) * width, links[2, h], links[3, h], columns)
+        for block in range(per_harmonic):
+            target, source = h * per_harmonic + block, (h - 1) * per_harmonic + block
+            _couple_block(x, target, source, 5, 0, links[2, h], links[3, h])
+
+
+@_inline
+def _rotate(re, im, cosine, sine):
+    """``(re + i im) (cosine + i sine)`` as its real and imaginary parts."""
+    return cosine * re - sine * im, cosine * im + sine * re
+
+
+@_inline
+def _load(x, base):
+    """Rows ``base + LANES row``, row 0..7."""
+    return (
+        x[base], x[base + LANES], x[base + 2 * LANES], x[base + 3 * LANES],
+        x[base + 4 * LANES], x[base + 5 * LANES], x[base + 6 * LANES], x[base + 7 * LANES],
+    )  # fmt: skip
+
+
+@_inline
+def _field_plane(x, base, fc, u0, u1, u2, u3, u4, u5, u6, u7):
+    """Store the field (entries ``fc``, in ``FIELD_PATTERN`` order) times u at rows ``base + LANES row``."""
+    x[base] = fc[0] * u0 + fc[1] * u2 + fc[2] * u4 + fc[3] * u5 + fc[4] * u6 + fc[5] * u7
+    x[base + LANES] = fc[6] * u1 + fc[7] * u3 + fc[8] * u4 + fc[9] * u5 + fc[10] * u6 + fc[11] * u7
+    x[base + 2 * LANES] = fc[12] * u2 + fc[13] * u4 + fc[14] * u5 + fc[15] * u6 + fc[16] * u7
+    x[base + 3 * LANES] = fc[17] * u3 + fc[18] * u4 + fc[19] * u5 + fc[20] * u6 + fc[21] * u7
+    x[base + 4 * LANES] = fc[22] * u4
+    x[base + 5 * LANES] = fc[23] * u5
+    x[base + 6 * LANES] = fc[24] * u4 + fc[25] * u6
+    x[base + 7 * LANES] = fc[26] * u5 + fc[27] * u7
+
+
+@_inline
+def _squares(x, base):
+    """Sum of the squares of rows ``base + LANES row``, row 0..7."""
+    u0, u1, u2, u3, u4, u5, u6, u7 = _load(x, base)
+    return u0 * u0 + u1 * u1 + u2 * u2 + u3 * u3 + u4 * u4 + u5 * u5 + u6 * u6 + u7 * u7
 
 
 @_jit
-def _turn(x, cosine, sine):
-    """Multiply the ``+`` rows (0, 2, 4, 6) by ``exp(-i t)`` and the ``-`` rows by ``exp(i t)``, in place."""
-    for row in range(8):
-        s = -sine if row % 2 == 0 else sine
-        for c in range(x.shape[2]):
-            re, im = x[0, row, c], x[1, row, c]
-            x[0, row, c] = cosine * re - s * im
-            x[1, row, c] = cosine * im + s * re
+def _station_field(x, f, gains, per_harmonic, turned, cosine, sine):
+    """Turn, station and field f on every block of columns in place; the squared norms of the columns of ``Z``.
 
-
-@_jit
-def _field(f, x, y):
-    """The real field f (8, 8), ``FIELD_PATTERN`` entries only, from x into y on every column.
-
-    Displacements (rows 0, 1) from themselves, their slopes and all shears
-    and moments; slopes (2, 3) from themselves and all shears and moments;
-    shears (4, 5) from themselves; moments (6, 7) from themselves and their shear.
+    Per column the 32 values of one column (Z and dZ, real and imaginary
+    parts, 8 rows) are loaded, turned to the field's principal axes if
+    ``turned`` (by the angle of cosine and sine; the turn commutes with the
+    isotropic station), the station's gains (``gains``, see
+    :func:`_gains`) added to the shears and moments, the field applied with
+    only the entries of ``FIELD_PATTERN`` (displacements from themselves,
+    their slopes and all shears and moments; slopes from themselves and all
+    shears and moments; shears from themselves; moments from themselves and
+    their shear), and the column stored back with its squared norm (of ``Z``,
+    at ``NORM``).  The loop over a block's ``LANES`` columns is unrolled (a
+    compile-time trip count) and vectorised by LLVM's SLP vectoriser: every
+    offset within a block is a constant, so no run-time alias checks.
     """
-    n = x.shape[2]  # a run-time trip count: LLVM vectorises the loops over it
-    for part in range(2):  # real and imaginary parts: the field is real
-        for row in range(2):
-            a, b = f[row, row], f[row, 2 + row]
-            c4, c5, c6, c7 = f[row, 4], f[row, 5], f[row, 6], f[row, 7]
-            for c in range(n):
-                y[part, row, c] = (
-                    a * x[part, row, c] + b * x[part, 2 + row, c]
-                    + c4 * x[part, 4, c] + c5 * x[part, 5, c] + c6 * x[part, 6, c] + c7 * x[part, 7, c]
-                )  # fmt: skip
-        for row in range(2, 4):
-            a = f[row, row]
-            c4, c5, c6, c7 = f[row, 4], f[row, 5], f[row, 6], f[row, 7]
-            for c in range(n):
-                y[part, row, c] = (
-                    a * x[part, row, c]
-                    + c4 * x[part, 4, c] + c5 * x[part, 5, c] + c6 * x[part, 6, c] + c7 * x[part, 7, c]
-                )  # fmt: skip
-        for row in range(4, 6):
-            a = f[row, row]
-            for c in range(n):
-                y[part, row, c] = a * x[part, row, c]
-        for row in range(6, 8):
-            a, b = f[row, row], f[row, row - 2]
-            for c in range(n):
-                y[part, row, c] = a * x[part, row, c] + b * x[part, row - 2, c]
+    fc = (
+        f[0, 0], f[0, 2], f[0, 4], f[0, 5], f[0, 6], f[0, 7],
+        f[1, 1], f[1, 3], f[1, 4], f[1, 5], f[1, 6], f[1, 7],
+        f[2, 2], f[2, 4], f[2, 5], f[2, 6], f[2, 7],
+        f[3, 3], f[3, 4], f[3, 5], f[3, 6], f[3, 7],
+        f[4, 4], f[5, 5], f[6, 4], f[6, 6], f[7, 5], f[7, 7],
+    )  # fmt: skip
+    for block in range(x.shape[0] // BLOCK):
+        h = block // per_harmonic
+        # gains of the harmonic: real (g) and imaginary (t) parts, of their derivatives (e, k)
+        g0, g1, g2, g3 = gains[h, 0], gains[h, 1], gains[h, 2], gains[h, 3]
+        t0, t1, t2, t3 = gains[h, 4], gains[h, 5], gains[h, 6], gains[h, 7]
+        e0, e1, e2, e3 = gains[h, 8], gains[h, 9], gains[h, 10], gains[h, 11]
+        k0, k1, k2, k3 = gains[h, 12], gains[h, 13], gains[h, 14], gains[h, 15]
+        o = block * BLOCK
+        for l in range(LANES):
+            zr = o + l
+            zi = zr + PLANE
+            dr = zi + PLANE
+            di = dr + PLANE
+            a0, a1, a2, a3, a4, a5, a6, a7 = _load(x, zr)
+            b0, b1, b2, b3, b4, b5, b6, b7 = _load(x, zi)
+            c0, c1, c2, c3, c4, c5, c6, c7 = _load(x, dr)
+            d0, d1, d2, d3, d4, d5, d6, d7 = _load(x, di)
+            if turned:  # to the field's principal axes: + rows times exp(-i t), - rows times exp(i t)
+                a0, b0 = _rotate(a0, b0, cosine, -sine)
+                a1, b1 = _rotate(a1, b1, cosine, sine)
+                a2, b2 = _rotate(a2, b2, cosine, -sine)
+                a3, b3 = _rotate(a3, b3, cosine, sine)
+                a4, b4 = _rotate(a4, b4, cosine, -sine)
+                a5, b5 = _rotate(a5, b5, cosine, sine)
+                a6, b6 = _rotate(a6, b6, cosine, -sine)
+                a7, b7 = _rotate(a7, b7, cosine, sine)
+                c0, d0 = _rotate(c0, d0, cosine, -sine)
+                c1, d1 = _rotate(c1, d1, cosine, sine)
+                c2, d2 = _rotate(c2, d2, cosine, -sine)
+                c3, d3 = _rotate(c3, d3, cosine, sine)
+                c4, d4 = _rotate(c4, d4, cosine, -sine)
+                c5, d5 = _rotate(c5, d5, cosine, sine)
+                c6, d6 = _rotate(c6, d6, cosine, -sine)
+                c7, d7 = _rotate(c7, d7, cosine, sine)
+            # dZ: dV, dM += gain (du, dw) + dgain (u, w); then Z: V, M += gain (u, w)
+            c4 += g0 * c0 - t0 * d0 + e0 * a0 - k0 * b0
+            c5 += g1 * c1 - t1 * d1 + e1 * a1 - k1 * b1
+            c6 += g2 * c2 - t2 * d2 + e2 * a2 - k2 * b2
+            c7 += g3 * c3 - t3 * d3 + e3 * a3 - k3 * b3
+            d4 += g0 * d0 + t0 * c0 + e0 * b0 + k0 * a0
+            d5 += g1 * d1 + t1 * c1 + e1 * b1 + k1 * a1
+            d6 += g2 * d2 + t2 * c2 + e2 * b2 + k2 * a2
+            d7 += g3 * d3 + t3 * c3 + e3 * b3 + k3 * a3
+            a4 += g0 * a0 - t0 * b0
+            a5 += g1 * a1 - t1 * b1
+            a6 += g2 * a2 - t2 * b2
+            a7 += g3 * a3 - t3 * b3
+            b4 += g0 * b0 + t0 * a0
+            b5 += g1 * b1 + t1 * a1
+            b6 += g2 * b2 + t2 * a2
+            b7 += g3 * b3 + t3 * a3
+            _field_plane(x, zr, fc, a0, a1, a2, a3, a4, a5, a6, a7)
+            _field_plane(x, zi, fc, b0, b1, b2, b3, b4, b5, b6, b7)
+            _field_plane(x, dr, fc, c0, c1, c2, c3, c4, c5, c6, c7)
+            _field_plane(x, di, fc, d0, d1, d2, d3, d4, d5, d6, d7)
+            x[o + NORM + l] = _squares(x, zr) + _squares(x, zi)
 
 
 @_jit
-def _growth(x, harmonics, columns, norm):
-    """Largest squared norm of the columns of ``Z`` (``norm``: scratch, one value per column)."""
-    width = 2 * columns
-    for c in range(columns):
-        norm[c] = 0.0
-    for part in range(2):
-        for row in range(8):
-            for h in range(harmonics):
-                z0 = h * width
-                for c in range(columns):
-                    v = x[part, row, z0 + c]
-                    norm[c] += v * v
+def _growth(x, harmonics, per_harmonic, columns):
+    """Largest squared norm of the first ``columns`` columns of ``Z`` (over all harmonics)."""
     largest = 0.0
-    for c in range(columns):
-        largest = max(largest, norm[c])
+    for m in range(columns):
+        block, lane = m // LANES, m % LANES
+        total = 0.0
+        for h in range(harmonics):
+            total += x[(h * per_harmonic + block) * BLOCK + NORM + lane]
+        largest = max(largest, total)
     return largest
 
 
-@_jit_sums
-def _orthonormalise(x, harmonics, columns, r, t, p):
-    """Normalise the state in place; return ``(log det R, trace X)``.
+@_jit
+def _gather(x, per_harmonic, a, d):
+    """Copy the columns of ``Z`` and ``dZ`` out of the blocks: ``a``, ``d`` (2, M, 8H), entries (harmonic, row)."""
+    for m in range(a.shape[1]):
+        block, lane = m // LANES, m % LANES
+        for h in range(a.shape[2] // 8):
+            o = (h * per_harmonic + block) * BLOCK + lane
+            for row in range(8):
+                i = o + row * LANES
+                a[0, m, 8 * h + row], a[1, m, 8 * h + row] = x[i], x[i + PLANE]
+                d[0, m, 8 * h + row], d[1, m, 8 * h + row] = x[i + 2 * PLANE], x[i + 3 * PLANE]
 
-    ``Z -> Q`` (classical Gram-Schmidt twice, column by column), ``dZ -> W =
-    dZ R^-1``, then ``W -> W - Q X`` with ``X = Q^H W``.  Scratch: ``r`` (2,
-    M, M), R transposed (``r[:, j, q] = R[q, j]``); ``t`` (2, M); ``p`` (2, M, M),
-    X.  A column's entries are rows ``(row, harmonic)`` of the state.
+
+@_jit
+def _scatter(x, per_harmonic, a, d):
+    """The inverse of :func:`_gather`."""
+    for m in range(a.shape[1]):
+        block, lane = m // LANES, m % LANES
+        for h in range(a.shape[2] // 8):
+            o = (h * per_harmonic + block) * BLOCK + lane
+            for row in range(8):
+                i = o + row * LANES
+                x[i], x[i + PLANE] = a[0, m, 8 * h + row], a[1, m, 8 * h + row]
+                x[i + 2 * PLANE], x[i + 3 * PLANE] = d[0, m, 8 * h + row], d[1, m, 8 * h + row]
+
+
+@_jit_sums
+def _orthonormalise(a, d, r, p):
+    """Normalise the columns in place; return ``(log det R, trace X)``.
+
+    ``a`` (2, M, 8H): real and imaginary parts of the columns of ``Z``; ``d``
+    the same of ``dZ``.  ``Z -> Q`` (Gram-Schmidt, modified, applied twice
+    to each column), ``dZ -> W = dZ R^-1``, then ``W -> W - Q X`` with ``X =
+    Q^H W``.  Scratch: ``r`` (2, M, M), R transposed (``r[:, j, q] = R[q,
+    j]``); ``p`` (2, M, M), X.  Every inner loop runs over the 8H entries
+    of a column.
     """
-    width = 2 * columns
+    columns, n = a.shape[1], a.shape[2]
     log_det = 0.0
     r[:] = 0.0
     for j in range(columns):
         for _ in range(2 if j else 0):
-            t[:, 0:j] = 0.0
-            for row in range(8):  # t = Q^H v over the previous columns, vectorised over them
-                for h in range(harmonics):
-                    z0 = h * width
-                    vr, vi = x[0, row, z0 + j], x[1, row, z0 + j]
-                    for q in range(j):
-                        qr, qi = x[0, row, z0 + q], x[1, row, z0 + q]
-                        t[0, q] += qr * vr + qi * vi
-                        t[1, q] += qr * vi - qi * vr
-            for row in range(8):  # v -= Q t
-                for h in range(harmonics):
-                    z0 = h * width
-                    acc_re = 0.0
-                    acc_im = 0.0
-                    for q in range(j):
-                        qr, qi = x[0, row, z0 + q], x[1, row, z0 + q]
-                        acc_re += qr * t[0, q] - qi * t[1, q]
-                        acc_im += qr * t[1, q] + qi * t[0, q]
-                    x[0, row, z0 + j] -= acc_re
-                    x[1, row, z0 + j] -= acc_im
             for q in range(j):
-                r[0, j, q] += t[0, q]
-                r[1, j, q] += t[1, q]
+                c_re = 0.0
+                c_im = 0.0
+                for i in range(n):  # c = <q, v>
+                    c_re += a[0, q, i] * a[0, j, i] + a[1, q, i] * a[1, j, i]
+                    c_im += a[0, q, i] * a[1, j, i] - a[1, q, i] * a[0, j, i]
+                r[0, j, q] += c_re
+                r[1, j, q] += c_im
+                for i in range(n):  # v -= c q
+                    a[0, j, i] -= a[0, q, i] * c_re - a[1, q, i] * c_im
+                    a[1, j, i] -= a[0, q, i] * c_im + a[1, q, i] * c_re
         norm = 0.0
-        for part in range(2):
-            for row in range(8):
-                for h in range(harmonics):
-                    v = x[part, row, h * width + j]
-                    norm += v * v
+        for i in range(n):
+            norm += a[0, j, i] * a[0, j, i] + a[1, j, i] * a[1, j, i]
         norm = np.sqrt(norm)
         r[0, j, j] = norm
         inverse = 1.0 / norm
-        for part in range(2):
-            for row in range(8):
-                for h in range(harmonics):
-                    x[part, row, h * width + j] *= inverse
+        for i in range(n):
+            a[0, j, i] *= inverse
+            a[1, j, i] *= inverse
         log_det += np.log(norm)
-    for row in range(8):  # W R = dZ: a forward substitution along each row of the state
-        for h in range(harmonics):
-            d0 = h * width + columns
-            for j in range(columns):
-                acc_re = x[0, row, d0 + j]
-                acc_im = x[1, row, d0 + j]
-                for q in range(j):
-                    wr, wi = x[0, row, d0 + q], x[1, row, d0 + q]
-                    acc_re -= wr * r[0, j, q] - wi * r[1, j, q]
-                    acc_im -= wr * r[1, j, q] + wi * r[0, j, q]
-                inverse = 1.0 / r[0, j, j]
-                x[0, row, d0 + j] = acc_re * inverse
-                x[1, row, d0 + j] = acc_im * inverse
-    p[:] = 0.0
-    for row in range(8):  # X = Q^H W, vectorised over the columns of W
-        for h in range(harmonics):
-            z0 = h * width
-            d0 = z0 + columns
-            for i in range(columns):
-                qr, qi = x[0, row, z0 + i], x[1, row, z0 + i]
-                for j in range(columns):
-                    wr, wi = x[0, row, d0 + j], x[1, row, d0 + j]
-                    p[0, i, j] += qr * wr + qi * wi
-                    p[1, i, j] += qr * wi - qi * wr
-    for row in range(8):  # W -= Q X
-        for h in range(harmonics):
-            z0 = h * width
-            d0 = z0 + columns
-            for i in range(columns):
-                qr, qi = x[0, row, z0 + i], x[1, row, z0 + i]
-                for j in range(columns):
-                    x[0, row, d0 + j] -= qr * p[0, i, j] - qi * p[1, i, j]
-                    x[1, row, d0 + j] -= qr * p[1, i, j] + qi * p[0, i, j]
+    for j in range(columns):  # W R = dZ, column by column
+        for q in range(j):
+            c_re, c_im = r[0, j, q], r[1, j, q]
+            for i in range(n):
+                d[0, j, i] -= d[0, q, i] * c_re - d[1, q, i] * c_im
+                d[1, j, i] -= d[0, q, i] * c_im + d[1, q, i] * c_re
+        inverse = 1.0 / r[0, j, j]
+        for i in range(n):
+            d[0, j, i] *= inverse
+            d[1, j, i] *= inverse
+    for q in range(0, columns, 2):  # X = Q^H W, in 2 x 2 blocks (a column repeated past the end)
+        q1 = min(q + 1, columns - 1)
+        for j in range(0, columns, 2):
+            j1 = min(j + 1, columns - 1)
+            x00r = x00i = x01r = x01i = x10r = x10i = x11r = x11i = 0.0
+            for i in range(n):
+                ar, ai, br, bi = a[0, q, i], a[1, q, i], a[0, q1, i], a[1, q1, i]
+                cr, ci, dr, di = d[0, j, i], d[1, j, i], d[0, j1, i], d[1, j1, i]
+                x00r += ar * cr + ai * ci
+                x00i += ar * ci - ai * cr
+                x01r += ar * dr + ai * di
+                x01i += ar * di - ai * dr
+                x10r += br * cr + bi * ci
+                x10i += br * ci - bi * cr
+                x11r += br * dr + bi * di
+                x11i += br * di - bi * dr
+            p[0, q, j], p[1, q, j], p[0, q, j1], p[1, q, j1] = x00r, x00i, x01r, x01i
+            p[0, q1, j], p[1, q1, j], p[0, q1, j1], p[1, q1, j1] = x10r, x10i, x11r, x11i
+    for j in range(columns):  # W -= Q X, two columns of Q at a time
+        for q in range(0, columns - 1, 2):
+            c_re, c_im, e_re, e_im = p[0, q, j], p[1, q, j], p[0, q + 1, j], p[1, q + 1, j]
+            for i in range(n):
+                d[0, j, i] -= a[0, q, i] * c_re - a[1, q, i] * c_im + a[0, q + 1, i] * e_re - a[1, q + 1, i] * e_im
+                d[1, j, i] -= a[0, q, i] * c_im + a[1, q, i] * c_re + a[0, q + 1, i] * e_im + a[1, q + 1, i] * e_re
+        if columns % 2:
+            q = columns - 1
+            c_re, c_im = p[0, q, j], p[1, q, j]
+            for i in range(n):
+                d[0, j, i] -= a[0, q, i] * c_re - a[1, q, i] * c_im
+                d[1, j, i] -= a[0, q, i] * c_im + a[1, q, i] * c_re
     trace = 0j
-    for i in range(columns):
-        trace += complex(p[0, i, i], p[1, i, i])
+    for q in range(columns):
+        trace += complex(p[0, q, q], p[1, q, q])
     return log_det, trace
 
 
@@ -305,53 +400,52 @@ def _propagate(
     last = station_count - 1
     harmonics = orders.shape[0]
     columns = dofs * harmonics
-    width = 2 * columns
+    per_harmonic = (columns + LANES - 1) // LANES  # blocks of columns per harmonic
     limit = growth_limit * growth_limit
-    a = np.zeros((2, 8, harmonics * width))
-    b = np.zeros((2, 8, harmonics * width))
-    gains = np.empty((2, harmonics, 4), dtype=np.complex128)
+    x = np.zeros(harmonics * per_harmonic * BLOCK)
+    identity = np.eye(8)  # the last station has no field after it
+    gains = np.empty((harmonics, 16))
     links = np.empty((4, harmonics), dtype=np.complex128)
-    norm = np.empty(columns)
+    a = np.empty((2, columns, 8 * harmonics))
+    d = np.empty((2, columns, 8 * harmonics))
     r = np.empty((2, columns, columns))
-    t = np.empty((2, columns))
     p = np.empty((2, columns, columns))
     for k in range(s.shape[0]):
         p_index = group[k]
         omega = speeds[p_index]
-        a[:] = 0.0
+        x[:] = 0.0
         for h in range(harmonics):  # unit displacements (and slopes) of every harmonic, M = V = 0
             for row in range(dofs):
-                a[0, row, h * width + h * dofs + row] = 1.0
-        in_a = True
+                m = h * dofs + row
+                x[(h * per_harmonic + m // LANES) * BLOCK + row * LANES + m % LANES] = 1.0
         since = 0
         lg = 0.0
         shift = 0j
         for station in range(station_count):
-            x = a if in_a else b
-            y = b if in_a else a
             _gains(coefficients, couplings, station, p_index, s[k], omega, orders, gains, links)
-            _station(x, gains, harmonics, columns)
             if coupled[station] and harmonics > 1:
-                _couple(x, links, harmonics, columns)
+                _couple(x, links, harmonics, per_harmonic)
             if station == last:
+                _station_field(x, identity, gains, per_harmonic, False, 1.0, 0.0)
                 break
-            if turns[station, 2] != 0.0:
-                _turn(x, turns[station, 0], turns[station, 1])
-            _field(fields[station], x, y)
-            in_a = not in_a
+            # the turn commutes with the station (diagonal, alike on u+- and V+-), not with the coupling
+            turned = turns[station, 2] != 0.0
+            _station_field(x, fields[station], gains, per_harmonic, turned, turns[station, 0], turns[station, 1])
             since += 1
-            if since == stride or _growth(y, harmonics, columns, norm) > limit:
-                step, trace = _orthonormalise(y, harmonics, columns, r, t, p)
+            largest = _growth(x, harmonics, per_harmonic, columns)
+            if since == stride or largest > limit:
+                _gather(x, per_harmonic, a, d)
+                step, trace = _orthonormalise(a, d, r, p)
+                _scatter(x, per_harmonic, a, d)
                 lg += step
                 shift += trace
                 since = 0
-        x = a if in_a else b
         for h in range(harmonics):
             for row in range(dofs):
                 for m in range(columns):
-                    c = h * width + m
-                    boundary[k, h * dofs + row, m] = complex(x[0, 4 + row, c], x[1, 4 + row, c])
-                    dboundary[k, h * dofs + row, m] = complex(x[0, 4 + row, c + columns], x[1, 4 + row, c + columns])
+                    o = (h * per_harmonic + m // LANES) * BLOCK + (4 + row) * LANES + m % LANES
+                    boundary[k, h * dofs + row, m] = complex(x[o], x[o + PLANE])
+                    dboundary[k, h * dofs + row, m] = complex(x[o + 2 * PLANE], x[o + 3 * PLANE])
         log_scale[k] = lg
         log_derivative_shift[k] = shift
 
