@@ -349,6 +349,49 @@ def task_variant(name: str) -> dict[str, Any]:
     return {"name": name, "achieved": achieved}
 
 
+def task_generator() -> dict[str, Any]:
+    """rotors/generator_journal.yaml: threshold by Hill's method, checked by Floquet either side; round-body twin."""
+    from asymrotor_cli.solvers.floquet import floquet_exponents
+    from asymrotor_cli.solvers.periodic_roots import exponent_count, find_periodic_roots
+
+    path = ROTORS / "generator_journal.yaml"
+    model = load_rotor(path)
+    started = time.time()
+    result = stability.threshold(model, speed_grids.default_speed_grid(model))
+    threshold_seconds = time.time() - started
+    edge = result.threshold_speed_rpm / RPM
+    checks = []
+    for factor in (1.0 - 1e-4, 1.0 + 1e-4):
+        speed = edge * factor
+        started = time.time()
+        floquet = floquet_exponents(model, speed)
+        floquet_seconds = time.time() - started
+        hill = find_periodic_roots(model, speed)
+        checks.append({
+            "speed_rpm": speed * RPM, "floquet_unstable": floquet.unstable_count, "floquet_max_real": floquet.max_real,
+            "floquet_seconds": floquet_seconds, "hill_unstable": exponent_count(np.array([r.value for r in hill.unstable]), speed),
+            "hill_max_real": hill.max_real, "harmonics": hill.harmonics,
+        })
+    running = find_periodic_roots(model, 3000.0 / RPM)
+    least = running.least_stable
+    doc = _document(path)
+    data = doc.data
+    for axis in ("second_moment_xi", "second_moment_eta"):
+        data = set_parameter(data, f"sections.body.shape.{axis}", "1.67e-4 m^4")
+    round_model = model_from_data(data, doc.path)
+    round_result = stability.threshold(round_model, speed_grids.default_speed_grid(round_model))
+    return {
+        "threshold_rpm": result.threshold_speed_rpm,
+        "ranges_rpm": [[r.start_rpm, r.end_rpm] for r in result.unstable_ranges],
+        "complete": result.complete,
+        "threshold_seconds": threshold_seconds,
+        "checks": checks,
+        "running": {"harmonics": running.harmonics, "real_per_s": least.real_per_s,
+                    "whirl_hz": least.whirl_frequency_hz, "whirl": least.whirl, "log_decrement": least.log_decrement},
+        "round_threshold_rpm": round_result.threshold_speed_rpm,
+    }
+
+
 def _run(spec: tuple[str, tuple[Any, ...]]) -> tuple[str, tuple[Any, ...], Any, float]:
     name, args = spec
     started = time.time()
@@ -370,6 +413,7 @@ def compute(workers: int, only: set[str] | None = None) -> dict[str, Any]:
     specs += [("viscosity", (3, 7.0)), ("viscosity", (1, 7.0)), ("variant", ("uniform_shaft",))]
     specs += [("response", (a,)) for a in (0.0, 45.0, 90.0)]
     specs += [("modal", (1,)), ("modal", (2,))]
+    specs += [("generator", ())]
     if only:
         specs = [spec for spec in specs if spec[0] in only]
     data: dict[str, Any] = {k: [] for k in ("sensitivity", "fig6", "table1", "fig5", "mesh", "dense", "viscosity", "variant", "response", "modal")}
@@ -892,7 +936,45 @@ def render(data: dict[str, Any]) -> str:
     # ---- 9. what is left
     w("## 9. Limits of this comparison\n")
     w(LIMITS)
+    _render_generator(w, data.get("generator"))
     return "\n".join(out) + "\n"
+
+
+def _render_generator(w: Any, entry: dict[str, Any] | None) -> None:
+    """Section 10: the bundled rotor on anisotropic journal bearings."""
+    if entry is None:
+        return
+    g = entry["result"]
+    w("## 10. Anisotropic journal bearings: rotors/generator_journal.yaml\n")
+    w("A two-pole generator-like rotor (illustrative proportions, not a particular machine): 3.0 m "
+      "bearing span, a slotted body 0.25 m across and 2.2 m long whose principal second moments differ by "
+      "6 per cent, about 1080 kg, on two plain cylindrical journal bearings (0.12 m by 0.06 m, 90 µm radial "
+      "clearance, 0.018 Pa s oil, 5300 N each) whose eight coefficients follow from the short-bearing "
+      "(Ocvirk) theory at every speed. The bearings are strongly anisotropic and cross-coupled, so with the "
+      "asymmetric body the equations are periodic in both frames; asymrotor solves them by Hill's method "
+      "in the transfer chain (theory.md, section 10).\n")
+    w("```sh\nasymrotor threshold rotors/generator_journal.yaml\n```\n")
+    ranges = ", ".join(f"{a:.1f} to {b:.0f} rpm" for a, b in g["ranges_rpm"])
+    r = g["running"]
+    w(f"Threshold {g['threshold_rpm']:.2f} rpm (unstable {ranges}; search "
+      f"{'certified complete' if g['complete'] else 'INCOMPLETE'}; {g['threshold_seconds']:.0f} s). "
+      "That is oil whip: the least stable mode is the first forward mode, whose whirl frequency stays near "
+      "its critical speed of about 2190 rpm while the plain bearings' cross-coupling grows with speed, and "
+      "the onset lies near twice that critical, as the classical rule has it. At the 3000 rpm running speed "
+      f"of a 50 Hz machine the least stable exponent has a growth rate of {r['real_per_s']:.4g} 1/s "
+      f"(principal whirl {r['whirl_hz']:.4g} Hz {r['whirl']}, log decrement {r['log_decrement']:.3g} at that "
+      f"frequency; N = {r['harmonics']}). The same rotor with a round body (both second moments "
+      f"1.67e-4 m^4) goes unstable at {g['round_threshold_rpm']:.2f} rpm: here the 6 per cent asymmetry "
+      "barely moves the whip threshold, and the film damping keeps the asymmetric-shaft band near the first "
+      "critical speed closed.\n")
+    w("The independent check: the Floquet exponents of the dense model (monodromy over pi/Omega) 1e-4 "
+      "either side of the threshold agree with Hill's verdict:\n")
+    rows = [[f"{c['speed_rpm']:.3f}", str(c["hill_unstable"]), f"{c['hill_max_real']:.4g}", str(c["harmonics"]),
+             str(c["floquet_unstable"]), f"{c['floquet_max_real']:.4g}", f"{c['floquet_seconds']:.0f}"]
+            for c in g["checks"]]
+    w(_table(["speed (rpm)", "Hill: unstable exponents", "Hill: largest real part (1/s)", "N",
+              "Floquet: unstable exponents", "Floquet: largest real part (1/s)", "Floquet time (s)"], rows))
+    w("")
 
 
 TARGET_NOTES = (

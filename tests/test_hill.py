@@ -247,3 +247,23 @@ def test_the_least_stable_exponent_converges_with_the_harmonics() -> None:
     assert errors[0] > 1e-8
     assert max(errors[1:]) < 1e-13
     assert find_periodic_roots(model, speed).harmonics == 3
+
+
+# ---------------------------------------------------------------- 7. the analyses on Hill's method and on Floquet
+
+
+def test_threshold_by_hill_and_by_floquet_find_the_same_three_bands() -> None:
+    """The product's band ends (zero crossings of the margin, whose per-root tolerance 1e-8 |S| puts them
+    up to 7e-7 relative inside the max-real edges SPLIT_EDGES) agree between the two methods to 1e-9."""
+    from asymrotor_cli.analyses.stability import threshold
+
+    model = jeffcott_with_disk_spring(**SPLIT)
+    grid = np.linspace(270.0, 380.0, 12)
+    by_hill = threshold(model, grid)
+    by_floquet = threshold(model, grid, method="floquet")
+    assert by_hill.complete and by_floquet.complete
+    assert len(by_hill.unstable_ranges) == len(by_floquet.unstable_ranges) == 3
+    ends = [(r.start, r.end) for r in by_hill.unstable_ranges]
+    np.testing.assert_allclose(ends, [(r.start, r.end) for r in by_floquet.unstable_ranges], rtol=1e-9)
+    np.testing.assert_allclose(np.ravel(ends), SPLIT_EDGES, rtol=1e-6)
+    assert by_hill.sweep.root_sets[0].method == "hill" and by_floquet.sweep.root_sets[0].method == "floquet"

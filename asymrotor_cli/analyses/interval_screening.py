@@ -229,7 +229,7 @@ def _interval_plan(evaluator: RootEvaluator, a: float, b: float) -> _IntervalPla
     else:
         ta = np.full(sa.size, evaluator.real_tolerance)
         tb = np.full(sb.size, evaluator.real_tolerance)
-    periodic = low_set.method == "hill"
+    periodic = low_set.method in ("hill", "floquet")
     own_a = _self_conjugate(sa, a, periodic)
     own_b = _self_conjugate(sb, b, periodic)
     matched_a = np.zeros(sa.size, dtype=bool)

@@ -80,8 +80,8 @@ class RootEvaluator:
         from asymrotor_cli.solvers.root_sets import SearchRegion
         from asymrotor_cli.solvers.roots import find_roots
 
-        if method not in ("tmm", "dense"):
-            raise OptionError(f"method must be 'tmm' or 'dense', got {method!r}")
+        if method not in ("tmm", "dense", "floquet"):
+            raise OptionError(f"method must be 'tmm', 'dense' or 'floquet', got {method!r}")
         factor = model.frequency_factor if frequency_factor is None else float(frequency_factor)
         if not (math.isfinite(factor) and factor > 0):
             raise OptionError(f"frequency factor must be a positive number, got {factor!r}")

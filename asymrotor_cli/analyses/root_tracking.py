@@ -109,7 +109,17 @@ class RootFollower:
         from asymrotor_cli.solvers import roots
 
         j = self.index
-        if self.method == "dense":
+        if self.method == "floquet":
+            # the Floquet exponents at the speed (and their copies modulo 2 i Omega), each start the nearest
+            from asymrotor_cli.solvers.floquet_roots import floquet_values
+
+            pool = np.asarray(floquet_values(self.model, speed), dtype=complex)
+            if not pool.size:
+                raise FollowFailed(f"no exponent at {speed * RPM_PER_RAD_S:.6g} rpm")
+            pool = np.concatenate([pool, pool.conj() + 2j * speed])
+            found = pool[np.argmin(np.abs(starts[:, None] - pool[None, :]), axis=1)]
+            converged = np.ones(found.size, dtype=bool)
+        elif self.method == "dense":
             # the dense roots at the speed, each start taking the nearest (no Newton on Delta)
             from asymrotor_cli.solvers.dense_eigenproblem import dense_roots
 

@@ -51,8 +51,8 @@ def _grid_and_options(model: RotorModel, speeds: Any, method: str, frequency_fac
                       real_tolerance: float | None) -> ScanOptions:
     from asymrotor_cli.analyses.speed_grids import validated_speeds
 
-    if method not in ("tmm", "dense"):
-        raise OptionError(f"method must be 'tmm' or 'dense', got {method!r}")
+    if method not in ("tmm", "dense", "floquet"):
+        raise OptionError(f"method must be 'tmm', 'dense' or 'floquet', got {method!r}")
     grid = scan_speed_grid(model) if speeds is None else validated_speeds(speeds, minimum=2)
     tolerance = None if real_tolerance is None else float(real_tolerance)
     return ScanOptions(tuple(float(s) for s in grid), method, frequency_factor, tolerance)

@@ -39,10 +39,11 @@ __all__ = [
 
 
 class Method(str, Enum):
-    """Root-search method: transfer matrices or the dense reference formulation."""
+    """Root-search method: transfer matrices, the dense reference formulation, or the Floquet reference."""
 
     tmm = "tmm"
     dense = "dense"
+    floquet = "floquet"
 
 
 class EigMethod(str, Enum):
@@ -155,7 +156,11 @@ def check_out(out: Path) -> None:
 
 MethodOpt = Annotated[
     Method,
-    typer.Option("--method", help="Transfer-matrix roots (tmm) or the dense reference formulation."),
+    typer.Option(
+        "--method",
+        help="Transfer-matrix roots (tmm; Hill's method on anisotropic supports), the dense reference "
+        "formulation, or the Floquet exponents of the dense model (floquet: a slow reference, any supports).",
+    ),
 ]
 EigMethodOpt = Annotated[
     EigMethod,

@@ -231,11 +231,15 @@ def find_roots_series(
         raise OptionError("need one guess (or None) per speed")
     if method == "dense":
         return tuple(dense_root_set(model, s, r) for s, r in zip(speeds, regions))
+    if method == "floquet":
+        from asymrotor_cli.solvers.floquet_roots import floquet_root_set
+
+        return tuple(floquet_root_set(model, s, r) for s, r in zip(speeds, regions))
     if method == "tmm" and model.has_anisotropic_supports():
         # periodic coefficients: Hill's method in the same chain
         return _periodic_series(model, speeds, regions, previous, guesses, max_rounds)
     if method != "tmm":
-        raise OptionError(f"unknown method {method!r}; expected 'tmm' or 'dense'")
+        raise OptionError(f"unknown method {method!r}; expected 'tmm', 'dense' or 'floquet'")
     out: list[RootSet] = []
     anchor = previous
     start = 0

@@ -61,7 +61,7 @@ def speed_derivatives(
         above = min(found.speed + h, high)
         steps.append((below, above))
     out: list[np.ndarray] = []
-    dense = [found.method == "dense" for found in root_sets]
+    dense = [found.method in ("dense", "floquet") for found in root_sets]
     chained = [i for i, d in enumerate(dense) if not d and len(root_sets[i].roots)]
     derivatives: dict[int, np.ndarray] = {}
     for harmonics in sorted({root_sets[i].harmonics for i in chained}, key=lambda n: -1 if n is None else n):
@@ -87,6 +87,11 @@ def speed_derivatives(
             out.append(derivatives[i])
         elif not len(found.roots):
             out.append(np.zeros(0, dtype=complex))
+        elif found.method == "floquet":
+            from asymrotor_cli.solvers.floquet_roots import floquet_values
+
+            lower, upper = (_nearest_values(found.values, floquet_values(model, s), s) for s in steps[i])
+            out.append(_difference(found, steps[i], lower, upper))
         else:
             from asymrotor_cli.solvers.dense_eigenproblem import dense_roots
 
@@ -110,10 +115,13 @@ def _difference(found: RootSet, step: tuple[float, float], lower: np.ndarray, up
     return np.where(np.isfinite(slope), slope, np.nan + 0j)
 
 
-def _nearest_values(values: np.ndarray, candidates: np.ndarray) -> np.ndarray:
-    """The candidate nearest to each value (conjugates considered)."""
+def _nearest_values(values: np.ndarray, candidates: np.ndarray, period_speed: float | None = None) -> np.ndarray:
+    """The candidate nearest to each value (conjugates considered; with ``period_speed``
+    also their copies shifted by ``+-2 i Omega``, Floquet exponents being defined modulo that)."""
     candidates = np.asarray(candidates, dtype=complex)
     if not candidates.size:
         return np.full(values.shape, np.nan + 0j)
     pool = np.concatenate([candidates, candidates.conj()])
+    if period_speed is not None:
+        pool = np.concatenate([pool, pool + 2j * period_speed, pool - 2j * period_speed])
     return pool[np.argmin(np.abs(values[:, None] - pool[None, :]), axis=1)]
