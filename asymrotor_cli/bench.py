@@ -39,6 +39,7 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
 
 import argparse
+import json
 import math
 import platform
 import statistics
@@ -282,6 +283,53 @@ def sweep_benchmark(speed_count: int, max_field_length: str | None = None) -> di
     }
 
 
+def anisotropic_config3(max_field_length: str | None = None) -> RotorModel:
+    """config3 on anisotropic bearings: k_xx = 1.3 k, k_yy = 0.7 k (k the file's isotropic stiffness), same damping."""
+    from dataclasses import replace as replaced
+
+    from asymrotor_cli.model.rotor import Support, SupportCoefficients
+
+    model = config3_model(max_field_length)
+    supports = []
+    for support in model.supports:
+        c = support.coefficients_at(0.0)
+        matrices = SupportCoefficients.from_matrices(np.diag([1.3 * c.stiffness, 0.7 * c.stiffness]),
+                                                     np.diag([c.damping, c.damping]))
+        supports.append(Support(support.name, support.station_index, (), (matrices,), anisotropic=True))
+    return replaced(model, supports=tuple(supports), name="config3_anisotropic")
+
+
+def anisotropic_benchmark(speed_count: int, floquet_speeds: int, max_field_length: str | None = None) -> dict:
+    """Issue 14's figures: a sweep of config3 on anisotropic bearings by Hill's method, against the
+    isotropic sweep of the same rotor and the Floquet reference, side by side in one process.
+
+    The Floquet reference is timed at ``floquet_speeds`` speeds of the sweep and scaled to the sweep's
+    speed count (it costs the same at every speed: its sub-steps follow the model's highest frequency).
+    """
+    from asymrotor_cli.solvers.floquet import floquet_exponents
+
+    isotropic, speeds, regions = _sweep_case(speed_count, max_field_length)
+    anisotropic = anisotropic_config3(max_field_length)
+    iso_time, _ = _timed(lambda: find_roots_series(isotropic, speeds, regions=regions))
+    hill_time, hill = _timed(lambda: find_roots_series(anisotropic, speeds, regions=regions))
+    picked = speeds[np.linspace(0, speeds.size - 1, max(floquet_speeds, 1)).astype(int)]
+    floquet_time, _ = _timed(lambda: [floquet_exponents(anisotropic, float(s)) for s in picked])
+    floquet_sweep = floquet_time / picked.size * speed_count
+    return {
+        "mesh": max_field_length or "as in the file (1 cm)",
+        "stations": anisotropic.station_count,
+        "speeds": speed_count,
+        "harmonics": sorted({r.harmonics for r in hill}),
+        "incomplete": sum(not r.complete for r in hill),
+        "isotropic_s": iso_time,
+        "hill_s": hill_time,
+        "floquet_s_scaled": floquet_sweep,
+        "floquet_speeds_timed": int(picked.size),
+        "hill_over_isotropic": hill_time / iso_time,
+        "floquet_over_hill": floquet_sweep / hill_time,
+    }
+
+
 def scaling_benchmark(sizes: list[int], dense_limit_s: float) -> list[dict]:
     """Figure 2: one eigen-solve by each method against the number of stations."""
     speed = 3000 * RPM
@@ -421,6 +469,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m asymrotor_cli.bench", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, to keep the script working in CI")
     parser.add_argument("--write", type=Path, help="write the figures as a Markdown page")
+    parser.add_argument("--anisotropic", type=int, metavar="SPEEDS", default=None,
+                        help="only issue 14's figures: a SPEEDS-speed sweep of config3 on anisotropic bearings "
+                        "by Hill's method against the isotropic sweep and the Floquet reference")
+    parser.add_argument("--mesh", default=None, help="with --anisotropic: largest field length (default the file's)")
     parser.add_argument("--check-chain", action="store_true",
                         help="only print the transfer chain and the OpenBLAS core of this process and check that "
                         "the chain is the expected one (exit status 1 if not)")
@@ -428,6 +480,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.check_chain:
             return check_chain_only()
+        if args.anisotropic is not None:
+            row = anisotropic_benchmark(args.anisotropic, 1 if args.anisotropic <= 5 else 3, args.mesh)
+            print(json.dumps(row, indent=1))
+            print(f"Hill sweep / isotropic sweep: {row['hill_over_isotropic']:.1f}x; "
+                  f"Floquet (scaled from {row['floquet_speeds_timed']} speeds) / Hill sweep: "
+                  f"{row['floquet_over_hill']:.1f}x")
+            return 0
         return _run(args)
     except ChainMismatch as error:
         print(f"bench: FAILED: {error}", file=sys.stderr)
