@@ -338,3 +338,17 @@ def test_eig_reports_the_exponents_of_hills_method(tmp_path) -> None:
     assert text.returncode == 0, text.stderr
     assert f"(method hill, N = {expected.harmonics}: harmonics" in text.stdout
     assert "principal frequency" in text.stdout
+
+
+def test_response_refuses_an_anisotropic_rotor_in_one_line_and_writes_nothing(tmp_path) -> None:
+    # the harmonic balance of the periodic system is not built yet: refused before any work
+    import subprocess
+    import sys
+
+    rotor = _rotor(tmp_path, ANISOTROPIC)
+    rotor.write_text(rotor.read_text() + 'unbalances:\n  - {station: disk, amount: "10 g mm"}\n')
+    done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "response", str(rotor), "--count", "3",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "forced response" in done.stderr, done.stderr
+    assert not (tmp_path / "out").exists()
