@@ -36,6 +36,7 @@ _LAZY: dict[str, str] = {
     "Root": "asymrotor_cli.solvers.root_sets",
     "RootSet": "asymrotor_cli.solvers.root_sets",
     "dense_roots": "asymrotor_cli.solvers.dense_eigenproblem",
+    "find_periodic_roots": "asymrotor_cli.solvers.periodic_roots",
     "floquet_exponents": "asymrotor_cli.solvers.floquet",
     "FloquetResult": "asymrotor_cli.solvers.floquet",
     # analyses
