@@ -526,11 +526,7 @@ def forced_response(
 
     if not (math.isfinite(gravity) and gravity >= 0.0):
         raise OptionError(f"gravity must be a non-negative acceleration, got {gravity!r} m/s^2")
-    # refused before the (costly) stability check: the forced response of the periodic
-    # system (harmonic balance over 1x, 3x and 0x, 2x, 4x) is not built yet
-    model.require_isotropic_supports(
-        "the forced response (a harmonic balance of the periodic system is not available yet)"
-    )
+    model.require_isotropic_supports("the forced response (a harmonic balance of the periodic system is not available yet)")
     grid = np.asarray(speeds, dtype=float).ravel()
     chosen = model.unbalances if unbalances is None else tuple(unbalances)
     reported = default_stations(model) if stations is None else tuple(stations)
