@@ -352,3 +352,26 @@ def test_response_refuses_an_anisotropic_rotor_in_one_line_and_writes_nothing(tm
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "forced response" in done.stderr, done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
+    """Reference: the sweep's own root sets (multiplier modulus exp(Re S pi/Omega), N per speed)."""
+    import csv
+    import subprocess
+    import sys
+
+    rotor = _rotor(tmp_path, ANISOTROPIC)
+    done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--count", "3",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert done.returncode in (0, 1), done.stderr
+    [table] = (tmp_path / "out").glob("*-sweep.csv")
+    lines = table.read_text().splitlines()
+    assert any(line.startswith("# periodic system (anisotropic supports), Hill's method") for line in lines)
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    assert rows
+    for row in rows:
+        speed = float(row["speed_rpm"]) * math.pi / 30
+        assert float(row["multiplier_modulus"]) == pytest.approx(math.exp(float(row["real_per_s"]) * math.pi / speed),
+                                                                 rel=1e-9)
+        assert row["harmonics"] == "1"  # a round shaft: exact with one harmonic either side
+        assert 0.0 < float(row["principal_harmonic_share"]) <= 1.0

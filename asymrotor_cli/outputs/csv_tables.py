@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -48,6 +49,13 @@ SWEEP_COLUMNS = (
     "damping_ratio",
     "forward_fraction",
     "complete",
+)
+#: Columns a sweep of a periodic system (Hill's method) adds after :data:`SWEEP_COLUMNS`.
+PERIODIC_COLUMNS = ("multiplier_modulus", "principal_harmonic", "principal_harmonic_share", "harmonics")
+PERIODIC_NOTE = (
+    "periodic system (anisotropic supports), Hill's method: whirl_frequency_hz, whirl, log_decrement and "
+    "damping_ratio refer to the principal frequency (the dominant whirl component of the principal harmonic, "
+    "which turns at S + 2 i n Omega); multiplier_modulus = exp(real pi / Omega); harmonics = N"
 )
 THRESHOLD_COLUMNS = (
     "file",
@@ -129,6 +137,7 @@ def sweep_csv(result: Any, source: RotorSource) -> str:
     source : RotorSource
         The rotor file.
     """
+    periodic = any(rs.method == "hill" for rs in result.root_sets)
     header = header_lines(
         "sweep",
         source,
@@ -138,13 +147,14 @@ def sweep_csv(result: Any, source: RotorSource) -> str:
             f"search region: whirl frequency below {format_float(result.frequency_factor)} x top speed",
             f"unstable when real part > {tolerance_text(result.real_tolerance)}",
             "unstable ranges [rpm] (ends interpolated): " + (_ranges_text(result.unstable_ranges) or "none"),
+            *([PERIODIC_NOTE] if periodic else []),
             "log_decrement = -2 pi real / |whirl frequency|; damping_ratio = -real / |S_fixed|",
             *warning_lines(result.warnings, result.complete),
         ],
     )
     complete = {s: rs.complete for s, rs in zip(result.speeds, result.root_sets)}
-    rows = (
-        (
+    rows = [
+        [
             speed * RPM_PER_RAD_S,
             mode,
             root.real_per_s,
@@ -155,10 +165,17 @@ def sweep_csv(result: Any, source: RotorSource) -> str:
             root.damping_ratio,
             root.forward_fraction,
             complete[speed],
-        )
+        ]
         for speed, mode, root in result.mode_rows()
-    )
-    return _table(header, SWEEP_COLUMNS, rows)
+    ]
+    if not periodic:
+        return _table(header, SWEEP_COLUMNS, rows)
+    # a periodic system (anisotropic supports): what Hill's method adds, per root
+    harmonics = {s: rs.harmonics for s, rs in zip(result.speeds, result.root_sets)}
+    for row, (speed, _, root) in zip(rows, result.mode_rows()):
+        row += [math.exp(root.real_per_s * math.pi / speed), root.harmonic_order, root.harmonic_share,
+                harmonics[speed]]
+    return _table(header, (*SWEEP_COLUMNS, *PERIODIC_COLUMNS), rows)
 
 
 def _threshold_row(source: RotorSource, result: Any, reference: Any) -> list[Any]:
