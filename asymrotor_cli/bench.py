@@ -481,7 +481,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.check_chain:
             return check_chain_only()
         if args.anisotropic is not None:
-            row = anisotropic_benchmark(args.anisotropic, 1 if args.anisotropic <= 5 else 3, args.mesh)
+            row = anisotropic_benchmark(args.anisotropic, 1, args.mesh)
             print(json.dumps(row, indent=1))
             print(f"Hill sweep / isotropic sweep: {row['hill_over_isotropic']:.1f}x; "
                   f"Floquet (scaled from {row['floquet_speeds_timed']} speeds) / Hill sweep: "
