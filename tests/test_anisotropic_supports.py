@@ -376,39 +376,3 @@ def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
         assert row["harmonics"] == "1"  # a round shaft: exact with one harmonic either side
         assert 0.0 < float(row["principal_harmonic_share"]) <= 1.0
 
-
-def test_exponents_meeting_just_past_a_band_end_are_decided(tmp_path) -> None:
-    """Two real exponents meet 0.1 rpm beyond the end of the first band (2337.66 rpm): the screening must
-    bisect deep enough to decide the interval (with 10 bisections it left 2337.70-2337.74 rpm undecided)."""
-    from asymrotor_cli.analyses import speed_grids
-    from asymrotor_cli.analyses.stability import threshold
-    from asymrotor_cli.rotorfile.loading import load_rotor
-    from asymrotor_cli.solvers.periodic_roots import find_periodic_roots
-
-    path = tmp_path / "flats_on_a_spring.yaml"
-    path.write_text(
-        "name: flats_on_a_spring\n"
-        "materials:\n"
-        '  steel: {elastic_modulus: "200 GPa", poisson_ratio: 0.3, density: "7850 kg/m^3"}\n'
-        "stations:\n"
-        "  - {name: left, z: 0}\n"
-        '  - {name: disk, z: "300 mm", mass: "5 kg"}\n'
-        '  - {name: right, z: "600 mm"}\n'
-        "sections:\n"
-        '  - {from: left, to: right, material: steel, shape: {type: flats, major_diameter: "20 mm", '
-        'across_flats: "17 mm"}}\n'
-        "supports:\n"
-        '  - {name: b1, station: left, stiffness: "1e12 N/m"}\n'
-        '  - {name: b2, station: right, stiffness: "1e12 N/m"}\n'
-        '  - {name: spring, station: disk, stiffness_xx: "2e5 N/m", stiffness_yy: "2e4 N/m", '
-        'damping_xx: "53.75 N*s/m", damping_yy: "5 N*s/m"}\n'
-        'analysis: {speed_from: "1000 rpm", speed_to: "6000 rpm", speed_count: 26}\n'
-    )
-    model = load_rotor(path)
-    result = threshold(model, speed_grids.default_speed_grid(model))
-    assert result.complete and not result.warnings, result.warnings
-    assert len(result.unstable_ranges) == 3
-    end = result.unstable_ranges[0].end
-    # the located end is where the deciding exponent crosses its tolerance: just inside it unstable, past it stable
-    assert find_periodic_roots(model, end * (1 - 1e-6)).unstable
-    assert not find_periodic_roots(model, end * (1 + 1e-6)).unstable

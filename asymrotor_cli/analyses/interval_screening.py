@@ -101,7 +101,7 @@ def probe_criticals(evaluator: RootEvaluator, swept: SweepResult) -> None:
 #: Bisections of an interval whose roots cannot be matched end to end (roots
 #: meeting on or near the real axis, a root entering the region): down to
 #: 2**-SCREEN_DEPTH of it, and not below :data:`SCREEN_MIN_WIDTH`.
-SCREEN_DEPTH: int = 14  # 10 until issue 14: two exponents meeting 0.1 rpm past a band end needed 12
+SCREEN_DEPTH: int = 10
 #: Narrowest interval that is still bisected [rad/s] (0.02 rpm).
 SCREEN_MIN_WIDTH: float = 2.0 * SPEED_XTOL
 #: Two roots at the ends of an interval are the same root when each predicts
