@@ -376,3 +376,16 @@ def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
         assert row["harmonics"] == "1"  # a round shaft: exact with one harmonic either side
         assert 0.0 < float(row["principal_harmonic_share"]) <= 1.0
 
+
+
+def test_hills_method_refuses_standstill_in_one_line_and_writes_nothing(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    rotor = _rotor(tmp_path, ANISOTROPIC)
+    done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--from-rpm", "0",
+                           "--to-rpm", "3000", "--count", "4", "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "needs a positive running speed" in done.stderr, done.stderr
+    assert not (tmp_path / "out").exists()
