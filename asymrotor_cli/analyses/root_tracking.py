@@ -47,6 +47,11 @@ class RootFollower:
     Nothing here is certified: values only guide brentq and the peak
     maximisation, and every speed reported is searched afterwards by the
     certified search, which must agree (see :func:`~asymrotor_cli.analyses.stability._locate_and_refine`).
+
+    With ``method="floquet"`` each start takes the nearest Floquet exponent
+    (modulo ``2 i Omega``) instead of Newton steps; for a rotor on anisotropic
+    supports ``harmonics`` is the N of Hill's method the anchor set was found
+    with, and the Newton steps run on that harmonic determinant.
     """
 
     def __init__(
