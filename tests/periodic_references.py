@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -29,6 +30,18 @@ SPLIT = dict(ksx=2e5, ksy=2e4, damping=5.0)  # N/m, N/m, N s/m
 #: Its band edges [rad/s] by the Floquet reference, checked there against a
 #: fixed-frame DOP853 monodromy (tests/test_floquet.py).
 SPLIT_EDGES = (283.329134396, 310.816778778, 316.827957698, 338.899628624, 346.163304610, 368.668670322)
+
+
+def isotropic_spring_band(spring: float, damping: float, mass: float = 5.0) -> list[float]:
+    """Issue 14's closed form: the band of the Jeffcott rotor with an isotropic spring and damper at the disk [rad/s].
+
+    Unstable where ``(w_xi^2 - W^2)(w_eta^2 - W^2) + (c W / m)^2 < 0`` with ``w^2 = (k + k_s) / m``: the roots of
+    that quadratic in W^2 (``mass`` is the builders' disk, 5 kg).
+    """
+    _, k_xi, k_eta = jeffcott()
+    a, b, g = (k_xi + spring) / mass, (k_eta + spring) / mass, (damping / mass) ** 2
+    root = math.sqrt((a + b - g) ** 2 - 4 * a * b)
+    return [math.sqrt((a + b - g - root) / 2), math.sqrt((a + b - g + root) / 2)]
 
 
 def jeffcott_with_disk_spring(ksx: float, ksy: float, damping: float, anisotropic: bool = True) -> RotorModel:

@@ -46,6 +46,7 @@ from periodic_references import (
     SPLIT_EDGES,
     exponent_mismatch,
     fixed_frame_eigenvalues,
+    isotropic_spring_band,
     jeffcott_with_disk_spring,
     round_rotor,
 )
@@ -119,12 +120,9 @@ def test_anisotropic_supports_must_sit_on_a_mass() -> None:
 
 
 def test_isotropic_stationary_spring_band_is_the_closed_form() -> None:
-    _, k_xi, k_eta = jeffcott()
     spring, damping = 1e5, 20.0
     model = jeffcott_with_disk_spring(spring, spring, damping)
-    a, b, g = (k_xi + spring) / MASS, (k_eta + spring) / MASS, (damping / MASS) ** 2
-    root = math.sqrt((a + b - g) ** 2 - 4 * a * b)
-    expected = [math.sqrt((a + b - g - root) / 2), math.sqrt((a + b - g + root) / 2)]
+    expected = isotropic_spring_band(spring, damping)
 
     def excess(speed: float) -> float:
         return float(np.abs(floquet_exponents(model, speed).multipliers).max() - 1.0)

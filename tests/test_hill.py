@@ -27,17 +27,17 @@ References and tolerances:
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
-from builders import flexible_rotor, jeffcott
+from builders import flexible_rotor
 from periodic_references import (
     SPLIT,
     SPLIT_EDGES,
     exponent_gaps,
     fixed_frame_eigenvalues,
+    isotropic_spring_band,
     jeffcott_with_disk_spring,
     round_rotor,
 )
@@ -56,8 +56,6 @@ from asymrotor_cli.solvers.periodic_roots import (
 from asymrotor_cli.solvers.root_sets import SearchRegion
 from asymrotor_cli.solvers.roots import find_roots, find_roots_series
 from asymrotor_cli.solvers.transfer import transfer_system
-
-MASS = 5.0  # kg, the Jeffcott builder's disk
 
 
 def _unstable_exponents(found) -> int:
@@ -131,12 +129,9 @@ def _edge(model: RotorModel, low: float, high: float) -> float:
 
 
 def test_isotropic_stationary_spring_band_is_the_closed_form() -> None:
-    _, k_xi, k_eta = jeffcott()
     spring, damping = 1e5, 20.0
     model = jeffcott_with_disk_spring(spring, spring, damping)
-    a, b, g = (k_xi + spring) / MASS, (k_eta + spring) / MASS, (damping / MASS) ** 2
-    root = math.sqrt((a + b - g) ** 2 - 4 * a * b)
-    expected = [math.sqrt((a + b - g - root) / 2), math.sqrt((a + b - g + root) / 2)]
+    expected = isotropic_spring_band(spring, damping)
     found = [_edge(model, 0.99 * expected[0], 1.01 * expected[0]), _edge(model, 0.99 * expected[1], 1.01 * expected[1])]
     np.testing.assert_allclose(found, expected, rtol=1e-8)
     # the verdict 1e-4 inside and outside each edge

@@ -450,10 +450,7 @@ class RotorModel:
         numpy.ndarray
             Shape (N, 8), columns in :data:`COEFFICIENT_NAMES` order, SI units.
         """
-        total = np.zeros((self.station_count, 8))
-        for support in self.supports:
-            total[support.station_index] += support.coefficients_at(speed).as_array()
-        return total
+        return self._summed_per_station(speed, SupportCoefficients.as_array, 8)
 
     def support_anisotropy(self, speed: float) -> np.ndarray:
         """Anisotropic parts of the support coefficients summed per station.
@@ -469,9 +466,13 @@ class RotorModel:
             Shape (N, 4), columns in :data:`ANISOTROPY_NAMES` order [N/m, N s/m];
             zero rows at stations without an anisotropic support.
         """
-        total = np.zeros((self.station_count, 4))
+        return self._summed_per_station(speed, SupportCoefficients.anisotropy_array, 4)
+
+    def _summed_per_station(self, speed: float, values, width: int) -> np.ndarray:
+        """``values(coefficients)`` of every support at a speed, summed per station, shape (N, width)."""
+        total = np.zeros((self.station_count, width))
         for support in self.supports:
-            total[support.station_index] += support.coefficients_at(speed).anisotropy_array()
+            total[support.station_index] += values(support.coefficients_at(speed))
         return total
 
     def has_anisotropic_supports(self) -> bool:
