@@ -57,7 +57,7 @@ _LAZY: dict[str, str] = {
     "ParameterThresholdResult": "asymrotor_cli.analyses.scan_results",
     "DiameterPoint": "asymrotor_cli.analyses.scan_results",
     "DiameterScanResult": "asymrotor_cli.analyses.scan_results",
-    "ResponseResult": "asymrotor_cli.analyses.response",
+    "ResponseResult": "asymrotor_cli.analyses.response_results",
     "HalfPowerResult": "asymrotor_cli.analyses.halfpower",
     # errors and warnings
     "AsymrotorError": "asymrotor_cli.errors",

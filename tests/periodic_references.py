@@ -5,8 +5,9 @@
   (issue 14's closed-form cases).
 * :func:`round_rotor`: six stations, round shaft, anisotropic cross-coupled
   bearings: time-invariant in the fixed frame.
-* :func:`fixed_frame_eigenvalues`: the constant fixed-frame equations of a
-  round-shaft rotor, assembled here independently of the product.
+* :func:`fixed_frame_matrices`: the fixed-frame equations of motion, assembled
+  here independently of the product (shaft stiffness apart); constant for a
+  round shaft, whose :func:`fixed_frame_eigenvalues` are then exact.
 * :func:`exponent_mismatch`: the worst distance between two exponent lists,
   imaginary parts modulo ``2 Omega``, after the best one-to-one matching.
 """
@@ -52,9 +53,12 @@ def jeffcott_with_disk_spring(ksx: float, ksy: float, damping: float, anisotropi
     return RotorModel(model.stations, model.fields, (*model.supports, spring))
 
 
-def round_rotor() -> RotorModel:
-    """Six stations, round shaft, every station with mass and a physical rotary inertia."""
-    base = flexible_rotor(stations=6, flat_ratio=1.0)
+def round_rotor(flat_ratio: float = 1.0) -> RotorModel:
+    """Six stations, anisotropic cross-coupled bearings, every station with mass and a physical rotary inertia.
+
+    The shaft is round (time-invariant in the fixed frame) unless ``flat_ratio`` < 1 weakens its middle part.
+    """
+    base = flexible_rotor(stations=6, flat_ratio=flat_ratio)
     length, diameter = base.fields[0].length, 0.05
     stations = tuple(
         replace(s, transverse_inertia=s.transverse_inertia + s.mass * (length**2 / 12 + diameter**2 / 16),
@@ -66,12 +70,20 @@ def round_rotor() -> RotorModel:
     return RotorModel(stations, base.fields, supports)
 
 
-def fixed_frame_eigenvalues(model: RotorModel, speed: float) -> np.ndarray:
-    """Eigenvalues of the constant fixed-frame equations of a round-shaft rotor [1/s]."""
+def fixed_frame_matrices(model: RotorModel, speed: float, time: float = 0.0) -> tuple[np.ndarray, ...]:
+    """``M, C, K(t)`` of the fixed-frame equations ``M q'' + C q' + K(t) q = F(t)``, DOFs (x, y, alpha, beta).
+
+    Assembled here: diagonal masses and inertias, the gyroscopic ``-Omega Jp Jrot`` on the slopes, the supports'
+    fixed-frame 2x2 matrices, and the shaft stiffness of the rotor-fixed axes turned to the shaft's angle
+    ``Omega t`` (every (x, y) and (alpha, beta) pair turns alike); constant for a round shaft.
+    """
     size = 4 * model.station_count
     mass = np.diag(np.concatenate([[s.mass, s.mass, s.transverse_inertia, s.transverse_inertia]
                                    for s in model.stations]))
-    stiffness = shaft_stiffness(model)  # a round shaft's is the same in both frames
+    angle = speed * time
+    turn = np.kron(np.eye(2 * model.station_count), [[math.cos(angle), -math.sin(angle)],
+                                                    [math.sin(angle), math.cos(angle)]])
+    stiffness = turn @ shaft_stiffness(model) @ turn.T
     damping = np.zeros((size, size))
     for i, station in enumerate(model.stations):
         damping[4 * i + 2 : 4 * i + 4, 4 * i + 2 : 4 * i + 4] = -speed * station.polar_inertia * JROT
@@ -79,6 +91,13 @@ def fixed_frame_eigenvalues(model: RotorModel, speed: float) -> np.ndarray:
         coefficients, i = support.coefficients_at(speed), support.station_index
         stiffness[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.stiffness_matrix
         damping[4 * i : 4 * i + 2, 4 * i : 4 * i + 2] += coefficients.damping_matrix
+    return mass, damping, stiffness
+
+
+def fixed_frame_eigenvalues(model: RotorModel, speed: float) -> np.ndarray:
+    """Eigenvalues of the constant fixed-frame equations of a round-shaft rotor [1/s]."""
+    mass, damping, stiffness = fixed_frame_matrices(model, speed)
+    size = mass.shape[0]
     inverse = np.linalg.inv(mass)
     state = np.block([[np.zeros((size, size)), np.eye(size)], [-inverse @ stiffness, -inverse @ damping]])
     return np.linalg.eigvals(state)

@@ -340,18 +340,42 @@ def test_eig_reports_the_exponents_of_hills_method(tmp_path) -> None:
     assert "principal frequency" in text.stdout
 
 
-def test_response_refuses_an_anisotropic_rotor_in_one_line_and_writes_nothing(tmp_path) -> None:
-    # the harmonic balance of the periodic system is not built yet: refused before any work
+def test_the_response_table_of_a_periodic_system_has_forward_and_backward_columns(tmp_path) -> None:
+    """Reference: the Python API on the same file (tests/test_harmonic_balance.py checks the API itself)."""
+    import csv
     import subprocess
     import sys
 
-    rotor = _rotor(tmp_path, ANISOTROPIC)
-    rotor.write_text(rotor.read_text() + 'unbalances:\n  - {station: disk, amount: "10 g mm"}\n')
-    done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "response", str(rotor), "--count", "3",
-                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2
-    assert done.stderr.count("\n") == 1 and "forced response" in done.stderr, done.stderr
-    assert not (tmp_path / "out").exists()
+    from asymrotor_cli.analyses.response import forced_response
+    from asymrotor_cli.rotorfile.loading import load_rotor
+
+    # flats and a dashpot at the disk: stable up to the band at about 2066 to 2319 rpm
+    rotor = _rotor(tmp_path, ANISOTROPIC + '  - {name: dashpot, station: disk, damping: "40 N*s/m"}\n')
+    text = rotor.read_text().replace('shape: {type: circle, diameter: "20 mm"}',
+                                     'shape: {type: flats, major_diameter: "20 mm", across_flats: "17 mm"}')
+    rotor.write_text(text + 'unbalances:\n  - {station: disk, amount: "10 g mm", angle: "30 deg"}\n')
+    done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "response", str(rotor), "--from-rpm", "1000",
+                           "--to-rpm", "2000", "--count", "3", "--out", str(tmp_path), "--no-plot"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "harmonic balance of the periodic system: N = " in done.stdout
+    assert "3x peak" in done.stdout and "4x peak" in done.stdout
+    lines = (tmp_path / "rotor-response.csv").read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    model = load_rotor(rotor)
+    speeds = np.array([1000.0, 1500.0, 2000.0]) * math.pi / 30
+    expected = forced_response(model, speeds, stations=[1])
+    assert [row["steady_state"] for row in rows] == ["true"] * 3
+    for k, row in enumerate(rows):
+        for order in (1, 2, 3, 4):
+            forward, backward = expected.component(order)[k, 0], expected.component(-order)[k, 0]
+            assert float(row[f"disk_{order}x_forward_m"]) == pytest.approx(abs(forward), rel=1e-10)
+            assert float(row[f"disk_{order}x_backward_m"]) == pytest.approx(abs(backward), rel=1e-10)
+            assert float(row[f"disk_{order}x_major_m"]) == pytest.approx(abs(forward) + abs(backward), rel=1e-10)
+            assert float(row[f"disk_{order}x_forward_phase_deg"]) == pytest.approx(
+                math.degrees(np.angle(forward)), abs=1e-8)
+        assert float(row["disk_1x_backward_m"]) > 1e-3 * float(row["disk_1x_forward_m"])
+        assert int(row["harmonics"]) == expected.harmonics[k] >= 2
 
 
 def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:

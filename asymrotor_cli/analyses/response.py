@@ -33,6 +33,13 @@ rotating-frame root has ``omega' = Omega``, i.e. near half a critical speed
 (the paper's "gravitational excitation").  Nothing else appears: the
 response is exact, not a truncated harmonic series.
 
+Anisotropic supports
+--------------------
+Then the rotating-frame equations are periodic and the response is a whirl
+spectrum of every order (unbalance: 1x and 3x, ... forward and backward;
+gravity: 0x, 2x, 4x, ...), found by harmonic balance on the same harmonics as
+the stability analysis (:mod:`asymrotor_cli.analyses.harmonic_balance`).
+
 Steady state
 ------------
 A steady state exists only if the free motion decays.  Where any root of the
@@ -48,12 +55,16 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.linalg
 
+from asymrotor_cli.analyses.response_results import (
+    RPM_PER_RAD_S,
+    ResponseResult,
+    StationResponse,
+)
 from asymrotor_cli.errors import ModelError, OptionError
 from asymrotor_cli.model.rotor import RotorModel, Unbalance
 
@@ -75,7 +86,6 @@ __all__ = [
 
 #: Standard acceleration of gravity [m/s^2] (CGPM 1901).
 STANDARD_GRAVITY: float = 9.80665
-RPM_PER_RAD_S: float = 30.0 / math.pi
 
 _DOFS = 4  # per station: xi, eta, alpha, beta
 
@@ -327,30 +337,6 @@ def _matrices(model: RotorModel, speed: float) -> tuple[np.ndarray, np.ndarray, 
     return system_matrices(model, speed)
 
 
-@dataclass(frozen=True)
-class StationResponse:
-    """Fixed-frame steady response of every station at one speed.
-
-    ``x + i y = sag + synchronous e^{i Omega t} + twice e^{2 i Omega t}`` [m].
-
-    Parameters
-    ----------
-    speed : float
-        Running speed Omega [rad/s].
-    synchronous : numpy.ndarray
-        Complex 1x whirl from unbalance, shape (N,) [m].
-    sag : numpy.ndarray
-        Complex static deflection from gravity, shape (N,) [m].
-    twice : numpy.ndarray
-        Complex 2x whirl from gravity, shape (N,) [m].
-    """
-
-    speed: float
-    synchronous: np.ndarray
-    sag: np.ndarray
-    twice: np.ndarray
-
-
 def response_at(
     model: RotorModel,
     speed: float,
@@ -377,6 +363,8 @@ def response_at(
     """
     _check_speed(speed)
     chosen = model.unbalances if unbalances is None else tuple(unbalances)
+    if model.has_anisotropic_supports():
+        return _periodic_response_at(model, speed, chosen, gravity)
     matrices = _matrices(model, speed)
     synchronous = unbalance_response(model, speed, chosen, matrices)
     if gravity == 0.0:
@@ -384,6 +372,21 @@ def response_at(
         return StationResponse(float(speed), synchronous, zeros, zeros.copy())
     sag, twice = gravity_response(model, speed, gravity, matrices)
     return StationResponse(float(speed), synchronous, sag, twice)
+
+
+def _periodic_response_at(model: RotorModel, speed: float, unbalances: Sequence[Unbalance],
+                          gravity: float) -> StationResponse:
+    """:func:`response_at` with anisotropic supports: the harmonic balance of both loads."""
+    from asymrotor_cli.analyses.harmonic_balance import combined_spectrum, load_spectrum
+
+    if not speed > 0.0:
+        raise OptionError("the forced response with anisotropic supports needs a running speed above 0 "
+                          "(the harmonic balance turns with the shaft)")
+    spectrum = load_spectrum(model, speed, unbalance_load(model, speed, unbalances).astype(complex), 0)
+    if gravity != 0.0:
+        spectrum = combined_spectrum(spectrum, load_spectrum(model, speed, gravity_load(model, gravity), -1))
+    return StationResponse(float(speed), spectrum.component(1), spectrum.component(0), spectrum.component(2),
+                           spectrum)
 
 
 def _check_speed(speed: float) -> None:
@@ -394,95 +397,6 @@ def _check_speed(speed: float) -> None:
 # --------------------------------------------------------------------------
 # over a speed range
 # --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ResponseResult:
-    """Steady response at chosen stations over a range of speeds.
-
-    Arrays have shape (speeds, stations); entries are complex amplitudes in
-    the fixed frame [m] (see :class:`StationResponse`) and NaN where there is
-    no steady state.
-
-    Parameters
-    ----------
-    speeds : numpy.ndarray
-        Running speeds [rad/s], increasing.
-    stations : tuple of int
-        Station indices reported.
-    station_names : tuple of str
-        Their names.
-    synchronous, sag, twice : numpy.ndarray
-        1x (unbalance), 0x and 2x (gravity) complex amplitudes [m].
-    steady : tuple of (bool or None)
-        Whether a steady state exists at each speed: False inside an
-        unstable range, None where no instability was found but the root
-        search was not certified complete.
-    max_real : numpy.ndarray
-        Largest real part of the roots at each speed [1/s].
-    unstable_ranges : tuple of SpeedRange
-        Speed ranges without a steady state (ends located as by
-        ``asymrotor threshold``).
-    unbalances : tuple of Unbalance
-        The unbalance distribution used.
-    gravity : float
-        Acceleration of gravity used [m/s^2] (0: off).
-    method : str
-        Root-search method of the stability check.
-    complete : bool
-        Whether every root search was certified complete.
-    warnings : tuple of str
-        Warnings of the root searches.
-    """
-
-    speeds: np.ndarray
-    stations: tuple[int, ...]
-    station_names: tuple[str, ...]
-    synchronous: np.ndarray
-    sag: np.ndarray
-    twice: np.ndarray
-    steady: tuple[bool | None, ...]
-    max_real: np.ndarray
-    unstable_ranges: tuple[Any, ...]
-    unbalances: tuple[Unbalance, ...]
-    gravity: float
-    method: str
-    complete: bool
-    warnings: tuple[str, ...]
-
-    @property
-    def speeds_rpm(self) -> np.ndarray:
-        """Running speeds [rpm]."""
-        return np.asarray(self.speeds) * RPM_PER_RAD_S
-
-    @property
-    def synchronous_amplitude(self) -> np.ndarray:
-        """Radius of the 1x whirl [m], NaN without steady state."""
-        return np.abs(self.synchronous)
-
-    @property
-    def twice_amplitude(self) -> np.ndarray:
-        """Radius of the 2x whirl [m], NaN without steady state."""
-        return np.abs(self.twice)
-
-    @property
-    def synchronous_phase_deg(self) -> np.ndarray:
-        """Phase of the 1x whirl [deg] in (-180, 180], NaN where undefined."""
-        return _phase_deg(self.synchronous)
-
-    @property
-    def twice_phase_deg(self) -> np.ndarray:
-        """Phase of the 2x whirl [deg] in (-180, 180], NaN where undefined."""
-        return _phase_deg(self.twice)
-
-
-def _phase_deg(values: np.ndarray) -> np.ndarray:
-    """Angle in degrees; NaN for zero, infinite or missing values."""
-    with np.errstate(invalid="ignore"):
-        phase = np.degrees(np.angle(values))
-    phase = np.where(phase <= -180.0, phase + 360.0, phase)
-    undefined = ~np.isfinite(values) | (values == 0)
-    return np.where(undefined, np.nan, phase)
 
 
 def forced_response(
@@ -510,8 +424,9 @@ def forced_response(
         Acceleration of gravity [m/s^2] along -y, >= 0; 0 switches it off.
     stations : sequence of int or None
         Stations to report; None takes :func:`default_stations`.
-    method : {"tmm", "dense"}
-        Root search of the stability check.
+    method : {"tmm", "dense", "floquet"}
+        Root search of the stability check (anisotropic supports: "tmm" is
+        Hill's method, "floquet" the reference; "dense" refuses them).
     frequency_factor : float or None
         Search region of the stability check (see
         :func:`asymrotor_cli.analyses.stability.threshold`).
@@ -526,7 +441,6 @@ def forced_response(
 
     if not (math.isfinite(gravity) and gravity >= 0.0):
         raise OptionError(f"gravity must be a non-negative acceleration, got {gravity!r} m/s^2")
-    model.require_isotropic_supports("the forced response (a harmonic balance of the periodic system is not available yet)")
     grid = np.asarray(speeds, dtype=float).ravel()
     chosen = model.unbalances if unbalances is None else tuple(unbalances)
     reported = default_stations(model) if stations is None else tuple(stations)
@@ -535,6 +449,7 @@ def forced_response(
     steady = _steady_flags(grid, stability)
     shape = (grid.size, len(reported))
     synchronous, sag, twice = (np.full(shape, np.nan, dtype=complex) for _ in range(3))
+    spectra: list[Any] = [None] * grid.size
     for k, speed in enumerate(grid):
         if steady[k] is False:
             continue
@@ -542,6 +457,8 @@ def forced_response(
         synchronous[k] = point.synchronous[list(reported)]
         sag[k] = point.sag[list(reported)]
         twice[k] = point.twice[list(reported)]
+        spectra[k] = point.spectrum
+    periodic = _spectrum_fields(spectra, reported) if model.has_anisotropic_supports() else {}
     return ResponseResult(
         speeds=grid,
         stations=reported,
@@ -556,8 +473,28 @@ def forced_response(
         gravity=float(gravity),
         method=stability.sweep.method,
         complete=stability.complete,
-        warnings=tuple(stability.warnings),
+        warnings=tuple(stability.warnings) + periodic.pop("warnings", ()),
+        **periodic,
     )
+
+
+def _spectrum_fields(spectra: Sequence[Any], reported: Sequence[int]) -> dict[str, Any]:
+    """``orders``, ``components``, ``harmonics`` and warnings of a :class:`ResponseResult` from spectra."""
+    present = [s for s in spectra if s is not None]
+    orders = np.unique(np.concatenate([s.orders for s in present])) if present else np.zeros(0, int)
+    components = np.full((len(spectra), orders.size, len(reported)), np.nan, dtype=complex)
+    for k, spectrum in enumerate(spectra):
+        if spectrum is not None:
+            components[k] = 0.0
+            rows = np.searchsorted(orders, spectrum.orders)
+            components[k, rows] = spectrum.coefficients[:, list(reported)]
+    unconverged = [s for s in present if not s.converged]
+    notes = tuple(
+        f"harmonic balance at {s.speed * RPM_PER_RAD_S:.6g} rpm not converged with N = {s.harmonics} "
+        f"harmonics (last change {s.change:.2g} of the largest amplitude)" for s in unconverged[:10]
+    )
+    return dict(orders=tuple(int(k) for k in orders), components=components,
+                harmonics=tuple(None if s is None else s.harmonics for s in spectra), warnings=notes)
 
 
 def _steady_flags(grid: np.ndarray, stability: Any) -> tuple[bool | None, ...]:
@@ -593,6 +530,9 @@ def orbit(point: StationResponse, station: int, points: int = 360) -> np.ndarray
         Complex ``x + i y`` [m], shape (points + 1,).
     """
     angle = np.linspace(0.0, 2.0 * np.pi, points + 1)
+    if point.spectrum is not None:
+        weights = point.spectrum.coefficients[:, station]
+        return np.exp(1j * np.outer(angle, point.spectrum.orders)) @ weights
     return (
         point.sag[station]
         + point.synchronous[station] * np.exp(1j * angle)

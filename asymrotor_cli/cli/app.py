@@ -143,12 +143,13 @@ def _main_options(
 
 
 # the commands, in the order ``asymrotor --help`` lists them
-from asymrotor_cli.cli import diameter_scan, inspection, response, stability  # noqa: E402
+from asymrotor_cli.cli import diameter_scan, halfpower, inspection, response, stability  # noqa: E402
 
 inspection.register(app)  # model, eig, schema
 stability.register(app)  # sweep, threshold
 diameter_scan.register(app)  # diameter-scan
-response.register(app)  # response, halfpower
+response.register(app)  # response
+halfpower.register(app)  # halfpower
 
 
 def main() -> None:

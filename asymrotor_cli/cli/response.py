@@ -1,10 +1,10 @@
-"""The ``asymrotor response`` and ``asymrotor halfpower`` commands.
+"""The ``asymrotor response`` command.
 
 ``response`` computes the steady unbalance (1x) and gravity (0x sag, 2x)
-response of a rotor file over a speed range (:mod:`asymrotor_cli.analyses.response`),
-writes ``OUT/<stem>-response.csv`` and PNG plots; ``halfpower`` reads an
-amplitude-against-speed curve and prints the damping read from its
-half-power points (:mod:`asymrotor_cli.analyses.halfpower`).
+response of a rotor file over a speed range (:mod:`asymrotor_cli.analyses.response`;
+with anisotropic supports every whirl order of the periodic system), and
+writes ``OUT/<stem>-response.csv`` and PNG plots.  ``asymrotor halfpower``
+(:mod:`asymrotor_cli.cli.halfpower`) reads damping off its curves.
 
 Exit status as for the other commands: 0 done; 1 a root search of the
 stability check was not certified complete (without ``--accept-incomplete``);
@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import re
 from collections.abc import Sequence
@@ -39,7 +38,6 @@ from asymrotor_cli.cli.common import (
 )
 from asymrotor_cli.cli.options import (
     FromRpmOpt,
-    JsonOpt,
     Method,
     NoPlotOpt,
     OutOpt,
@@ -51,20 +49,16 @@ from asymrotor_cli.cli.options import (
 )
 from asymrotor_cli.errors import OptionError
 
-__all__ = ["register", "response", "halfpower", "parse_unbalance", "response_csv", "read_curve"]
+__all__ = ["register", "response", "parse_unbalance", "response_csv"]
 
-SPEED_COLUMNS = ("speed_rpm", "frequency_hz")
-#: Largest curve file ``halfpower`` reads [bytes].
-MAX_CURVE_BYTES = 50_000_000
 #: What an uncertified root search means for ``response`` (the last warning).
 INCOMPLETE_STABILITY_CHECK = ("the stability check could not be certified complete: a steady state may not "
                               "exist where steady_state is empty")
 
 
 def register(app: typer.Typer) -> None:
-    """Add the ``response`` and ``halfpower`` commands to the ``asymrotor`` app."""
+    """Add the ``response`` command to the ``asymrotor`` app."""
     app.command("response")(response)
-    app.command("halfpower")(halfpower)
 
 
 # --------------------------------------------------------------------------
@@ -267,7 +261,8 @@ def _response_plots(rotor: Path, directory: Path, model: Any, result: Any, orbit
         point = response_at(model, orbit_speed, result.unbalances, gravity)
         out["orbit.png"] = response_plots.orbit_png(
             point, result.stations, result.station_names,
-            f"{name}: orbits at {rpm_text(orbit_speed)} (sag + 1x + 2x; dot: Ωt = 0)")
+            f"{name}: orbits at {rpm_text(orbit_speed)} "
+            f"({'sag + 1x + 2x' if point.spectrum is None else 'every whirl order'}; dot: Ωt = 0)")
     return {directory / f"{rotor.stem}-{suffix}": data for suffix, data in out.items()}
 
 
@@ -296,13 +291,24 @@ def _check_orbit_speed(model: Any, result: Any, speed: float, method: str,
 # --------------------------------------------------------------------------
 
 
-def response_columns(station_names: Sequence[str]) -> list[str]:
-    """Columns of the response table, in order."""
+def response_columns(station_names: Sequence[str], orders: Sequence[int] | None = None) -> list[str]:
+    """Columns of the response table, in order.
+
+    ``orders`` None: isotropic supports (1x and 2x forward circles).  Else
+    the whirl orders of a periodic system, each with its semi-major axis,
+    forward and backward circles and their phases, and a ``harmonics`` column.
+    """
     columns = ["speed_rpm"]
     for name in station_names:
-        columns += [f"{name}_1x_amplitude_m", f"{name}_1x_phase_deg", f"{name}_2x_amplitude_m",
-                    f"{name}_2x_phase_deg", f"{name}_sag_x_m", f"{name}_sag_y_m"]
-    return columns + ["steady_state", "max_real_per_s"]
+        if orders is None:
+            columns += [f"{name}_1x_amplitude_m", f"{name}_1x_phase_deg", f"{name}_2x_amplitude_m",
+                        f"{name}_2x_phase_deg"]
+        else:
+            for k in orders:
+                columns += [f"{name}_{k}x_major_m", f"{name}_{k}x_forward_m", f"{name}_{k}x_forward_phase_deg",
+                            f"{name}_{k}x_backward_m", f"{name}_{k}x_backward_phase_deg"]
+        columns += [f"{name}_sag_x_m", f"{name}_sag_y_m"]
+    return columns + ([] if orders is None else ["harmonics"]) + ["steady_state", "max_real_per_s"]
 
 
 def _unbalance_text(model_names: Sequence[str], unbalances: Sequence[Any]) -> str:
@@ -355,6 +361,7 @@ def response_csv(result: Any, source: Any, origin: str = "rotor file",
     rpm = result.speeds_rpm
     ranges = "; ".join(f"{format_float(r.start_rpm)} to {format_float(r.end_rpm)} rpm"
                        for r in result.unstable_ranges) or "none found"
+    periodic = result.components is not None
     header = [
         f"asymrotor {__version__} response",
         f"rotor: {source.file_name} sha256: {source.sha256}",
@@ -362,10 +369,7 @@ def response_csv(result: Any, source: Any, origin: str = "rotor file",
         f"speeds: {format_float(rpm[0])} to {format_float(rpm[-1])} rpm, {len(rpm)} speeds",
         f"unbalances ({origin}): {_unbalance_text(names, result.unbalances)}",
         f"gravity: {format_float(result.gravity)} m/s^2 along -y" + (" (off)" if result.gravity == 0 else ""),
-        "fixed frame: x + i y = (sag_x + i sag_y) + A1 exp(i (Omega t + phase1)) + A2 exp(i (2 Omega t + phase2)),"
-        " t = 0 when the rotor axis xi lies along x",
-        "amplitudes: radius of the circular forward whirl (zero-to-peak) [m]; phases [deg]: angle from "
-        "the rotor's xi axis in the sense of rotation (1x: the high spot in the rotor)",
+        *(_PERIODIC_HEADER if periodic else _HEADER),
         "steady_state: false inside an unstable range (no steady state: amplitudes left empty); "
         "empty where the root search was incomplete",
         f"no steady state (unstable): {ranges}",
@@ -375,16 +379,51 @@ def response_csv(result: Any, source: Any, origin: str = "rotor file",
     for line in header:
         buffer.write(f"# {one_line(line)}\n")
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(response_columns(result.station_names))
+    orders = result.whirl_orders() if periodic else None
+    writer.writerow(response_columns(result.station_names, orders))
+    per_station = _periodic_cells(result, orders) if periodic else _isotropic_cells(result)
     for k in range(len(rpm)):
         row: list[Any] = [rpm[k]]
         for j in range(len(result.stations)):
-            row += [result.synchronous_amplitude[k, j], result.synchronous_phase_deg[k, j],
-                    result.twice_amplitude[k, j], result.twice_phase_deg[k, j],
-                    result.sag[k, j].real, result.sag[k, j].imag]
+            row += [values[k, j] for values in per_station]
+            row += [result.sag[k, j].real, result.sag[k, j].imag]
+        if periodic:
+            row.append(result.harmonics[k])
         row += [result.steady[k], result.max_real[k]]
         writer.writerow([_cell(v) for v in row])
     return buffer.getvalue()
+
+
+_HEADER = (
+    "fixed frame: x + i y = (sag_x + i sag_y) + A1 exp(i (Omega t + phase1)) + A2 exp(i (2 Omega t + phase2)),"
+    " t = 0 when the rotor axis xi lies along x",
+    "amplitudes: radius of the circular forward whirl (zero-to-peak) [m]; phases [deg]: angle from "
+    "the rotor's xi axis in the sense of rotation (1x: the high spot in the rotor)",
+)
+_PERIODIC_HEADER = (
+    "fixed frame: x + i y = (sag_x + i sag_y) + sum over k of [F_k exp(i (k Omega t + phaseF_k)) + "
+    "B_k exp(-i (k Omega t - phaseB_k))], t = 0 when the rotor axis xi lies along x",
+    "anisotropic supports: harmonic balance of the periodic system (unbalance: odd k, gravity: even k); "
+    "F_k, B_k: radii of the forward and backward circles (zero-to-peak) [m]; major = F_k + B_k, the "
+    "semi-major axis of the k x orbit (an ellipse); phases [deg] as above, from the rotor's xi axis at t = 0",
+    "harmonics: rotating-frame harmonics N of the harmonic balance (2 N + 1 in all), raised until the "
+    "amplitudes changed by less than 1e-10 of the largest",
+)
+
+
+def _isotropic_cells(result: Any) -> list[Any]:
+    return [result.synchronous_amplitude, result.synchronous_phase_deg, result.twice_amplitude,
+            result.twice_phase_deg]
+
+
+def _periodic_cells(result: Any, orders: Sequence[int]) -> list[Any]:
+    from asymrotor_cli.analyses.response_results import phase_deg
+
+    cells: list[Any] = []
+    for k in orders:
+        forward, backward = result.component(k), result.component(-k)
+        cells += [result.whirl_amplitude(k), abs(forward), phase_deg(forward), abs(backward), phase_deg(backward)]
+    return cells
 
 
 def _names_for(result: Any) -> dict[int, str]:
@@ -408,10 +447,11 @@ def _response_summary(rotor: Path, result: Any, origin: str, orbit_speed: float 
     ]
     for r in result.unstable_ranges:
         lines.append(f"  no steady state (unstable) from {number_text(r.start_rpm, '.6g')} to {number_text(r.end_rpm, '.6g')} rpm")
+    orders = result.whirl_orders()
     for j, name in enumerate(result.station_names):
         parts = []
-        for label, amplitudes in (("1x", result.synchronous_amplitude[:, j]),
-                                  ("2x", result.twice_amplitude[:, j])):
+        for order in orders:
+            label, amplitudes = f"{order}x", result.whirl_amplitude(order)[:, j]
             finite = np.where(np.isnan(amplitudes), -1.0, amplitudes)
             k = int(np.argmax(finite))
             if finite[k] > 0:
@@ -421,152 +461,11 @@ def _response_summary(rotor: Path, result: Any, origin: str, orbit_speed: float 
         if sag.size and np.all(np.isfinite(sag)):
             parts.append(f"sag {number_text(float(np.abs(sag).mean()))} m")
         lines.append(f"  {name}: " + ("; ".join(parts) if parts else "no response"))
+    used = [n for n in result.harmonics if n is not None]
+    if used:
+        lines.append(f"  harmonic balance of the periodic system: N = {min(used)} to {max(used)} harmonics; "
+                     f"whirl orders reported: {', '.join(f'{k}x' for k in orders)} (forward and backward)")
     if orbit_speed is not None:
         lines.append(f"  orbit plot at {rpm_text(orbit_speed)}")
     lines.extend(f"  wrote {path}" for path in written)
     return "\n".join(lines)
-
-
-# --------------------------------------------------------------------------
-# halfpower
-# --------------------------------------------------------------------------
-
-
-def read_curve(path: Path, column: str | None = None) -> tuple[str, str, list[float], list[float]]:
-    """An amplitude-against-speed curve from a CSV file.
-
-    Lines starting with ``#`` and blank lines are skipped; the first other
-    line names the columns.  The speed column is the first one named
-    ``speed_rpm`` or ``frequency_hz``; the amplitude column is ``column``, or
-    the first column that is not a speed column.  An empty amplitude cell
-    (or ``nan``) is a point without a value.
-
-    Parameters
-    ----------
-    path : Path
-        The CSV file.
-    column : str or None
-        Amplitude column.
-
-    Returns
-    -------
-    tuple
-        ``(speed column, amplitude column, speeds, amplitudes)``, speeds in
-        the column's unit, amplitudes NaN where empty.
-
-    Raises
-    ------
-    CurveError
-        If the file cannot be read or lacks the columns, or a cell is not a
-        number.
-    """
-    from asymrotor_cli.analyses.halfpower import CurveError
-
-    rows = _csv_rows(path)
-    header = rows[0]
-    speed_column = next((name for name in header if name in SPEED_COLUMNS), None)
-    if speed_column is None:
-        raise CurveError(f"{path}: no speed_rpm or frequency_hz column (columns: {', '.join(header)})")
-    if column is None:
-        column = next((name for name in header if name not in SPEED_COLUMNS), None)
-        if column is None:
-            raise CurveError(f"{path}: no amplitude column besides {speed_column}")
-    elif column not in header:
-        raise CurveError(f"{path}: no column {column!r} (columns: {', '.join(header)})")
-    elif column == speed_column:
-        raise CurveError(f"{path}: --column {column} is the speed column; name an amplitude column")
-    speeds, amplitudes = [], []
-    si, ai = header.index(speed_column), header.index(column)
-    for line, row in rows[1:]:
-        speeds.append(_number(path, line, speed_column, row[si] if si < len(row) else "", required=True))
-        amplitudes.append(_number(path, line, column, row[ai] if ai < len(row) else "", required=False))
-    return speed_column, column, speeds, amplitudes
-
-
-def _csv_rows(path: Path) -> list[Any]:
-    """Header (list of names) then (line number, cells) of a CSV file."""
-    from asymrotor_cli.analyses.halfpower import CurveError
-
-    try:
-        if path.is_dir():
-            raise CurveError(f"{path}: is a directory, not a CSV file")
-        with path.open("rb") as handle:
-            raw = handle.read(MAX_CURVE_BYTES + 1)
-        if len(raw) > MAX_CURVE_BYTES:
-            raise CurveError(f"{path}: larger than {MAX_CURVE_BYTES} bytes")
-        text = raw.decode("utf-8-sig")
-    except OSError as error:
-        raise CurveError(f"{path}: cannot read the file ({error.strerror or type(error).__name__})") from None
-    except UnicodeDecodeError:
-        raise CurveError(f"{path}: not a UTF-8 text file") from None
-    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
-                if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
-        raise CurveError(f"{path}: no header line with column names")
-    try:
-        parsed = list(csv.reader([line for _, line in numbered]))
-    except csv.Error as error:
-        raise CurveError(f"{path}: not a CSV table ({error})") from None
-    header = [name.strip() for name in parsed[0]]
-    return [header, *((n, [cell.strip() for cell in cells]) for (n, _), cells in zip(numbered[1:], parsed[1:]))]
-
-
-def _number(path: Path, line: int, column: str, cell: str, required: bool) -> float:
-    from asymrotor_cli.analyses.halfpower import CurveError
-
-    if cell == "" or cell.lower() == "nan":
-        if required:
-            raise CurveError(f"{path}:{line}: no value in column {column}")
-        return math.nan
-    try:
-        return float(cell)
-    except ValueError:
-        raise CurveError(f"{path}:{line}: column {column}: {cell!r} is not a number") from None
-
-
-def halfpower(
-    curve: Annotated[Path, typer.Argument(help="CSV curve with a speed_rpm or frequency_hz column.",
-                                          metavar="CURVE", show_default=False)],
-    column: Annotated[Optional[str], typer.Option(
-        "--column", help="Amplitude column. Default: the first column other than the speed.",
-        show_default=False)] = None,
-    order: Annotated[int, typer.Option(
-        "--order", help="Response frequency as a multiple of the speed column (2 for a 2x curve).")] = 1,
-    json_: JsonOpt = False,
-) -> None:
-    """Resonance frequency, damping ratio, log decrement and real part from half-power points (eq. 26).
-
-    zeta = (f+ - f-) / (2 f_n), delta = 2 pi zeta, lambda = -delta f_n
-    (f_n in Hz), with f-, f+ where the amplitude is peak / sqrt 2.
-    """
-    with user_errors():
-        if order < 1:
-            raise OptionError(f"--order must be a positive integer, got {order}")
-        from asymrotor_cli.analyses.halfpower import half_power
-
-        speed_column, amplitude_column, speeds, amplitudes = read_curve(curve, column)
-        per_hz = 1.0 / 60.0 if speed_column == "speed_rpm" else 1.0
-        frequencies = [s * per_hz * order for s in speeds]
-        result = half_power(frequencies, amplitudes)
-    if json_:
-        record = {
-            "resonance_hz": result.resonance_hz,
-            "damping_ratio": result.damping_ratio,
-            "log_decrement": result.log_decrement,
-            "real_part_per_s": result.real_part_per_s,
-            "half_power_hz": list(result.half_power_hz),
-        }
-        typer.echo(json.dumps(record, indent=2, allow_nan=False))
-        return
-    f_minus, f_plus = result.half_power_hz
-    speed_note = (f" ({number_text(result.resonance_hz * 60.0 / order, '.6g')} rpm)"
-                  if speed_column == "speed_rpm" else "")
-    typer.echo("\n".join([
-        f"{curve.name}: {amplitude_column} against {speed_column}"
-        + (f" (response at {order}x the speed)" if order != 1 else "") + f", {len(speeds)} points",
-        f"resonance {number_text(result.resonance_hz, '.6g')} Hz{speed_note}, peak amplitude {number_text(result.peak_amplitude, '.6g')}",
-        f"half-power points {number_text(f_minus, '.6g')} Hz and {number_text(f_plus, '.6g')} Hz "
-        f"(amplitude peak / sqrt 2 = {number_text(result.peak_amplitude / math.sqrt(2.0), '.6g')})",
-        f"damping ratio {number_text(result.damping_ratio)}, log decrement {number_text(result.log_decrement)}, "
-        f"real part {number_text(result.real_part_per_s)} 1/s",
-    ]))

@@ -72,6 +72,11 @@ def _speed_plot(result: Any, amplitudes: np.ndarray, ylabel: str, title: str) ->
     return figure, axes
 
 
+def _measure(result: Any) -> str:
+    """What an amplitude is: the radius of a circular whirl, or the semi-major axis of an elliptic one."""
+    return "radius" if result.components is None else "semi-major axis"
+
+
 def amplitude_png(result: Any, title: str = "") -> bytes:
     """Synchronous (1x) unbalance response against speed (the paper's Figs. 7 and 8).
 
@@ -82,7 +87,7 @@ def amplitude_png(result: Any, title: str = "") -> bytes:
     title : str
         Figure title.
     """
-    figure, _ = _speed_plot(result, result.synchronous_amplitude, "1x amplitude (radius) [µm]",
+    figure, _ = _speed_plot(result, result.synchronous_amplitude, f"1x amplitude ({_measure(result)}) [µm]",
                             title or "Unbalance response, synchronous (1x)")
     return _png(figure)
 
@@ -99,7 +104,7 @@ def twice_png(result: Any, title: str = "") -> bytes:
     title : str
         Figure title.
     """
-    figure, axes = _speed_plot(result, result.twice_amplitude, "2x amplitude (radius) [µm]",
+    figure, axes = _speed_plot(result, result.twice_amplitude, f"2x amplitude ({_measure(result)}) [µm]",
                                title or "Gravity response, twice per revolution (2x)")
     top = axes.secondary_xaxis("top", functions=(lambda rpm: rpm / 30.0, lambda hz: hz * 30.0))
     top.set_xlabel("2x response frequency [Hz]")
