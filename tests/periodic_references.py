@@ -3,6 +3,10 @@
 * :func:`jeffcott_with_disk_spring`: the asymmetric Jeffcott rotor of
   ``builders.jeffcott`` with a stationary spring and damper at the disk
   (issue 14's closed-form cases).
+* :func:`series_jeffcott` and :func:`series_jeffcott_exponents`: the
+  Jeffcott rotor on massless damped anisotropic bearings in series with the
+  shaft (the paper's arrangement), with its exponents from the fixed-frame
+  equations of the disk and the bearing points, integrated here.
 * :func:`round_rotor`: six stations, round shaft, anisotropic cross-coupled
   bearings: time-invariant in the fixed frame.
 * :func:`fixed_frame_matrices`: the fixed-frame equations of motion, assembled
@@ -18,7 +22,8 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from builders import flexible_rotor, jeffcott
+from builders import STEEL_E, flexible_rotor, jeffcott
+from scipy.integrate import solve_ivp
 from scipy.optimize import linear_sum_assignment
 
 from asymrotor_cli.model.rotor import RotorModel, Support, SupportCoefficients
@@ -51,6 +56,50 @@ def jeffcott_with_disk_spring(ksx: float, ksy: float, damping: float, anisotropi
     coefficients = SupportCoefficients.from_matrices([[ksx, 0.0], [0.0, ksy]], damping * np.eye(2))
     spring = Support("spring", 1, (), (coefficients,), anisotropic=anisotropic)
     return RotorModel(model.stations, model.fields, (*model.supports, spring))
+
+
+#: The series bearings of :func:`series_jeffcott`, fixed frame [N/m], [N s/m]: as soft as the shaft.
+SERIES_K = np.array([[4e5, 5e4], [-2e4, 2e5]])
+SERIES_C = np.array([[300.0, 20.0], [10.0, 500.0]])
+
+
+def series_jeffcott() -> RotorModel:
+    """The asymmetric Jeffcott rotor of ``builders.jeffcott`` on two massless bearings ``SERIES_K``, ``SERIES_C``."""
+    base, _, _ = jeffcott(bearing_stiffness=1.0)
+    bearing = SupportCoefficients.from_matrices(SERIES_K, SERIES_C)
+    supports = tuple(Support(s.name, s.station_index, (), (bearing,), anisotropic=True) for s in base.supports)
+    return RotorModel(base.stations, base.fields, supports)
+
+
+def series_jeffcott_exponents(speed: float) -> np.ndarray:
+    """Rotating-frame exponents of :func:`series_jeffcott` from its fixed-frame equations [1/s].
+
+    Symmetric motion (disk ``u``, both bearing points ``b``; the bearings carry half the shaft force each):
+    ``m u'' + Ks(t) (u - b) = 0`` and ``Ks(t) (u - b) = 2 (Kb b + Cb b')`` with the pinned-pinned shaft
+    ``Ks(t) = R(Omega t) diag(48 E I_xi / L^3, 48 E I_eta / L^3) R^T``: six states, monodromy over ``pi / Omega``
+    by DOP853.  Antisymmetric motion of the bearing points turns the massless shaft about the disk without
+    bending it: ``Kb b + Cb b' = 0``, two exponents of the constant ``-Cb^-1 Kb``.  Fixed-frame exponents
+    ``lambda`` are rotating-frame ``lambda - i Omega`` (modulo ``2 i Omega``).
+    """
+    span, mass = 0.6, 5.0
+    k_xi, k_eta = (48.0 * STEEL_E * i / span**3 for i in (7.85e-9, 1.15e-8))
+    damping_inverse = np.linalg.inv(2.0 * SERIES_C)
+
+    def state_matrix(t: float) -> np.ndarray:
+        turn = np.array([[math.cos(speed * t), -math.sin(speed * t)], [math.sin(speed * t), math.cos(speed * t)]])
+        shaft = turn @ np.diag([k_xi, k_eta]) @ turn.T
+        a = np.zeros((6, 6))
+        a[0:2, 2:4] = np.eye(2)
+        a[2:4, 0:2], a[2:4, 4:6] = -shaft / mass, shaft / mass
+        a[4:6, 0:2], a[4:6, 4:6] = damping_inverse @ shaft, -damping_inverse @ (shaft + 2.0 * SERIES_K)
+        return a
+
+    period = math.pi / speed
+    end = solve_ivp(lambda t, y: (state_matrix(t) @ y.reshape(6, 6)).ravel(), (0.0, period), np.eye(6).ravel(),
+                    method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1].reshape(6, 6)
+    symmetric = np.log(np.linalg.eigvals(end).astype(complex)) / period
+    antisymmetric = np.linalg.eigvals(-np.linalg.solve(SERIES_C, SERIES_K))
+    return np.concatenate([symmetric, antisymmetric]) - 1j * speed
 
 
 def round_rotor(flat_ratio: float = 1.0) -> RotorModel:

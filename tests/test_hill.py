@@ -23,6 +23,11 @@ References and tolerances:
    exponents agree.
 6. Convergence in N: the error of the least stable exponent against Floquet
    falls with N (the table in docs/theory.md).
+7. The paper's arrangement: the Jeffcott rotor on massless damped anisotropic
+   bearings in series with the shaft (first-order bearing points, which the
+   Floquet reference cannot take): the exponents of its fixed-frame equations,
+   integrated by DOP853 in ``periodic_references.series_jeffcott_exponents``,
+   to 1e-10 both ways, and the verdict 1e-4 either side of its band edges.
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ from periodic_references import (
     isotropic_spring_band,
     jeffcott_with_disk_spring,
     round_rotor,
+    series_jeffcott,
+    series_jeffcott_exponents,
 )
 from random_rotors import seeded_rotor
 from scipy.optimize import brentq
@@ -263,3 +270,26 @@ def test_threshold_by_hill_and_by_floquet_find_the_same_three_bands() -> None:
     np.testing.assert_allclose(np.ravel(ends), SPLIT_EDGES, rtol=1e-6)
     assert by_hill.sweep.root_sets[0].method == "hill" and by_floquet.sweep.root_sets[0].method == "floquet"
 
+
+# ---------------------------------------------------------------- the paper's arrangement: bearings in series
+
+
+def test_jeffcott_on_massless_damped_anisotropic_bearings_in_series_has_the_reference_exponents() -> None:
+    """Reference: the fixed-frame equations of the disk and the bearing points (periodic_references)."""
+    model = series_jeffcott()
+    for speed in (200.0, 235.0, 300.0):  # 235 rad/s inside the band
+        found = find_periodic_roots(model, speed)
+        reference = series_jeffcott_exponents(speed)
+        assert found.complete
+        assert exponent_gaps(found.values, reference, speed).max() < 1e-10
+        region = found.region
+        inside = reference[(reference.real >= region.min_real) & (reference.real <= region.max_real)]
+        assert exponent_gaps(inside, np.concatenate([found.values, found.values.conj()]), speed).max() < 1e-10
+        assert found.max_real == pytest.approx(float(reference.real.max()), rel=1e-10, abs=1e-10)
+    # the band edges of the reference, and Hill's verdict 1e-4 either side of each
+    edges = [brentq(lambda w: float(series_jeffcott_exponents(w).real.max()), low, high, xtol=1e-10)
+             for low, high in ((220.0, 230.0), (240.0, 250.0))]
+    assert 225.0 < edges[0] < edges[1] < 245.0
+    for edge, inward in zip(edges, (1, -1)):
+        assert _unstable_exponents(find_periodic_roots(model, edge * (1 + inward * 1e-4))) == 1
+        assert _unstable_exponents(find_periodic_roots(model, edge * (1 - inward * 1e-4))) == 0
