@@ -193,12 +193,16 @@ def _copies(values: np.ndarray, speed: float, harmonics: int, region: SearchRegi
 
 
 def _solve(model: RotorModel, speed: float, region: SearchRegion, harmonics: int,
-           seeds: np.ndarray | None, max_rounds: int) -> tuple[RootSet, _Zeros]:
-    """Accepted exponents at one speed with a fixed number of harmonics, and all zeros found."""
+           seeds: np.ndarray | None, max_rounds: int, same_speed: bool = False) -> tuple[RootSet, _Zeros]:
+    """Accepted exponents at one speed with a fixed number of harmonics, and all zeros found.
+
+    ``same_speed``: the seeds are this speed's zeros at another N, so no root
+    can have met the real axis since (no axis-event starting points).
+    """
     system = hill_system(model, speed, harmonics)
     search = search_zeros(
         system, model, [speed], [region], seeds=None if seeds is None or not seeds.size else [seeds],
-        max_rounds=max_rounds, dense_fallback=False,
+        max_rounds=max_rounds, dense_fallback=False, axis_events=not same_speed,
     )
     zeros = search.zeros[0]
     region = search.regions[0]
@@ -330,7 +334,8 @@ def _adaptive(model: RotorModel, speed: float, region: SearchRegion, harmonics: 
     if harmonics is not None or first == 1:
         return coarse, coarse_zeros
     for n in range(first + 1, MAX_HARMONICS + 1):
-        fine, fine_zeros = _solve(model, speed, region, n, coarse_zeros.moved(speed, n, region), max_rounds)
+        fine, fine_zeros = _solve(model, speed, region, n, coarse_zeros.moved(speed, n, region), max_rounds,
+                                  same_speed=True)
         if settled(coarse, fine):
             return fine, fine_zeros
         coarse, coarse_zeros = fine, fine_zeros

@@ -138,6 +138,7 @@ def search_zeros(
     known: np.ndarray | None = None,
     max_rounds: int = 8,
     dense_fallback: bool = True,
+    axis_events: bool = True,
 ) -> ZeroSearch:
     """Every zero of the system's determinant in each speed's region, certified by count.
 
@@ -164,6 +165,10 @@ def search_zeros(
     dense_fallback : bool
         Whether the recovery may use the dense formulation (time-invariant
         systems only).
+    axis_events : bool
+        Whether to start from where continued roots may have met on, or
+        left, the real axis (:func:`axis_event_seeds`); needless when the
+        seeds are zeros of a related system at the same speed.
 
     Returns
     -------
@@ -197,7 +202,7 @@ def search_zeros(
         events = {
             i: axis_event_seeds(np.concatenate([seeds[i], known]), sizes[i])
             for i in range(p)
-            if zeros_represented(found[i], sizes[i]) < counts[i]
+            if axis_events and zeros_represented(found[i], sizes[i]) < counts[i]
         }
         newton_round(system, {i: e for i, e in events.items() if e.size}, found, counts, sizes, regions, noisy)
     dense_recovery = dense_fallback and model.station_count <= DENSE_FALLBACK_STATIONS
