@@ -304,7 +304,8 @@ def anisotropic_benchmark(speed_count: int, floquet_speeds: int, max_field_lengt
     isotropic sweep of the same rotor and the Floquet reference, side by side in one process.
 
     The Floquet reference is timed at ``floquet_speeds`` speeds of the sweep and scaled to the sweep's
-    speed count (it costs the same at every speed: its sub-steps follow the model's highest frequency).
+    speed count (it costs the same at every speed: its sub-steps follow the model's highest frequency);
+    0 leaves it out (its figures are then None).
     """
     from asymrotor_cli.solvers.floquet import floquet_exponents
 
@@ -312,9 +313,11 @@ def anisotropic_benchmark(speed_count: int, floquet_speeds: int, max_field_lengt
     anisotropic = anisotropic_config3(max_field_length)
     iso_time, _ = _timed(lambda: find_roots_series(isotropic, speeds, regions=regions))
     hill_time, hill = _timed(lambda: find_roots_series(anisotropic, speeds, regions=regions))
-    picked = speeds[np.linspace(0, speeds.size - 1, max(floquet_speeds, 1)).astype(int)]
-    floquet_time, _ = _timed(lambda: [floquet_exponents(anisotropic, float(s)) for s in picked])
-    floquet_sweep = floquet_time / picked.size * speed_count
+    floquet_sweep = None
+    picked = speeds[np.linspace(0, speeds.size - 1, floquet_speeds).astype(int)] if floquet_speeds else speeds[:0]
+    if picked.size:
+        floquet_time, _ = _timed(lambda: [floquet_exponents(anisotropic, float(s)) for s in picked])
+        floquet_sweep = floquet_time / picked.size * speed_count
     return {
         "mesh": max_field_length or "as in the file (1 cm)",
         "stations": anisotropic.station_count,
@@ -326,7 +329,7 @@ def anisotropic_benchmark(speed_count: int, floquet_speeds: int, max_field_lengt
         "floquet_s_scaled": floquet_sweep,
         "floquet_speeds_timed": int(picked.size),
         "hill_over_isotropic": hill_time / iso_time,
-        "floquet_over_hill": floquet_sweep / hill_time,
+        "floquet_over_hill": None if floquet_sweep is None else floquet_sweep / hill_time,
     }
 
 
@@ -519,6 +522,8 @@ def _run(args: argparse.Namespace) -> int:
         numpy_chain_benchmark(5 if quick else 200, mesh) for mesh in (None, "3 cm")
     ]
     figures["first_call"] = first_call_benchmark()
+    print("bench: issue 14's figures (Hill's method)", file=sys.stderr, flush=True)
+    figures["anisotropic"] = anisotropic_benchmark(3, 0, "10 cm") if quick else anisotropic_benchmark(200, 1, "3 cm")
     # what ran, checked after the timings too: config3 and the largest generated rotor in
     # this process, figure 6's processes (the numpy-chain sweeps must have run the numpy chain)
     for model in (config3_model(), generated_rotor(sizes[-1])):

@@ -40,8 +40,13 @@ def test_quick_benchmark_runs_and_reports_every_figure(tmp_path: Path) -> None:
     core = re.search(r"^OpenBLAS core type .*: (.+)\.$", text, re.M)
     assert core and "unknown" not in core.group(1), text
     assert text in result.stdout  # the page is printed too
-    for heading in ("## 1. Sweep", "## 2. One eigen-solve", "## 3. Start-up", "## 4. Peak", "## 5. `asymrotor diameter-scan"):
+    for heading in ("## 1. Sweep", "## 2. One eigen-solve", "## 3. Start-up", "## 4. Peak", "## 5. `asymrotor diameter-scan",
+                    "## 7. Anisotropic bearings: Hill's method"):
         assert heading in text, heading
+    # section 7: Hill's sweep certified at every speed, its ratio to the isotropic sweep printed
+    hill = re.search(r"^\| (\d+) \| ([\d, ]+) \| (\d+) \| ([0-9.]+) \| ([0-9.]+) \| \*\*([0-9.]+)\*\* \| not timed", text, re.M)
+    assert hill, text
+    assert int(hill.group(3)) == 0 and float(hill.group(6)) == pytest.approx(float(hill.group(5)) / float(hill.group(4)), rel=0.05)
     rows = re.findall(r"^\| (as in the file \(1 cm\)|3 cm) \| (\d+) \|.*\| (\d+) \| ([0-9.e+-]+) \|$", text, re.M)
     assert len(rows) == 2, text
     for _, stations, not_certified, gap in rows:

@@ -118,7 +118,31 @@ def performance_page(figures: dict) -> str:
         f"| filled (every later process) | {first['from the cache']['first_call_s']:.2f} |",
         "",
     ]
+    if "anisotropic" in figures:
+        lines += anisotropic_section(figures["anisotropic"])
     return "\n".join(lines)
+
+
+def anisotropic_section(row: dict) -> list[str]:
+    """Section 7: the sweep of config3 on anisotropic bearings by Hill's method (issue 14's figures)."""
+    return [
+        f"## 7. Anisotropic bearings: Hill's method ({row['speeds']} speeds of `rotors/config3.yaml`, "
+        f"mesh {row['mesh']})",
+        "",
+        "config3 with each bearing made anisotropic (k_xx = 1.3 k, k_yy = 0.7 k, the file's damping), swept by",
+        "Hill's method in the transfer chain; beside it the isotropic sweep of the same rotor and the Floquet",
+        "reference (timed at one speed and scaled to the speed count: its cost is the same at every speed).",
+        "Issue 14's targets: Hill at most 10x the isotropic sweep, at least 50x faster than Floquet.",
+        "",
+        "| stations | N used | speeds not certified | isotropic [s] | Hill [s] | Hill / isotropic | "
+        "Floquet, scaled [s] | Floquet / Hill |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        f"| {row['stations']} | {', '.join(str(n) for n in row['harmonics'])} | {row['incomplete']} | "
+        f"{row['isotropic_s']:.3f} | {row['hill_s']:.2f} | **{row['hill_over_isotropic']:.1f}** | "
+        + ("not timed | - |" if row["floquet_s_scaled"] is None else
+           f"{row['floquet_s_scaled']:.0f} | **{row['floquet_over_hill']:.1f}** |"),
+        "",
+    ]
 
 
 def chain_line(used: tuple[str, str], verb: str = "") -> str:
