@@ -178,16 +178,19 @@ def harmonic_amplitudes(
     blocks: list[list[object]] = [[None] * count for _ in range(count)]
     for row, w in enumerate(frequencies):
         blocks[row][row] = reduced[2] + 1j * w * reduced[1] - w * w * reduced[0]
+    # row and column of each entry of the 2x2 support blocks, row-major, in the reduced DOFs
+    translations = [position[_DOFS * station : _DOFS * station + 2] for station, _, _ in terms]
+    rows = np.concatenate([np.repeat(pair, 2) for pair in translations]) if terms else np.zeros(0, int)
+    columns = np.concatenate([np.tile(pair, 2) for pair in translations]) if terms else np.zeros(0, int)
     for row in range(count):
         for column, turn in ((row - 1, _RAISE), (row + 1, _LOWER)):
             if not 0 <= column < count or not terms:
                 continue
-            coupling = scipy.sparse.lil_matrix((active.size, active.size), dtype=complex)
-            for station, stiff, damp in terms:
-                pair = position[_DOFS * station : _DOFS * station + 2]
-                coupling[np.ix_(pair, pair)] = coupling[np.ix_(pair, pair)].toarray() + turn @ (
-                    stiff + 1j * frequencies[column] * damp)
-            blocks[row][column] = coupling.tocsr()
+            # harmonic `column` drives harmonic `row` through each anisotropic support (duplicates summed)
+            values = np.concatenate([(turn @ (stiff + 1j * frequencies[column] * damp)).ravel()
+                                     for _, stiff, damp in terms])
+            blocks[row][column] = scipy.sparse.coo_matrix((values, (rows, columns)),
+                                                          shape=(active.size, active.size)).tocsr()
     system = scipy.sparse.bmat(blocks, format="csc")
     rhs = np.zeros(count * active.size, dtype=complex)
     rhs[harmonics * active.size : (harmonics + 1) * active.size] = load[active]
