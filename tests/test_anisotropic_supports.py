@@ -288,6 +288,8 @@ def test_eig_floquet_runs_on_anisotropic_supports(tmp_path) -> None:
 
 
 def test_eig_floquet_refuses_standstill(tmp_path) -> None:
+    # eig's Floquet report is of multipliers over pi/Omega: none at standstill (sweep and threshold hand
+    # 0 rpm to the dense formulation instead)
     import subprocess
     import sys
 
@@ -402,14 +404,24 @@ def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
 
 
 
-def test_hills_method_refuses_standstill_in_one_line_and_writes_nothing(tmp_path) -> None:
+def test_a_sweep_from_standstill_solves_zero_rpm_exactly(tmp_path) -> None:
+    """Reference: ``eig --method dense`` at 0 rpm (the equations are time-invariant there, anisotropic or not)."""
+    import csv
+    import json
     import subprocess
     import sys
 
     rotor = _rotor(tmp_path, ANISOTROPIC)
     done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--from-rpm", "0",
-                           "--to-rpm", "3000", "--count", "4", "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2
-    assert done.stderr.count("\n") == 1 and "needs a positive running speed" in done.stderr, done.stderr
-    assert not (tmp_path / "out").exists()
+                           "--to-rpm", "3000", "--count", "4", "--out", str(tmp_path / "out"), "--no-plot"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode in (0, 1), done.stderr
+    lines = (tmp_path / "out" / "rotor-sweep.csv").read_text().splitlines()
+    rows = [r for r in csv.DictReader(line for line in lines if not line.startswith("#")) if r["speed_rpm"] == "0"]
+    dense = json.loads(subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "eig", str(rotor), "--speed-rpm",
+                                       "0", "--method", "dense", "--json"], capture_output=True, text=True,
+                                      timeout=120, check=True).stdout)
+    assert rows and len(rows) == len(dense["roots"])
+    for row, root in zip(rows, dense["roots"]):
+        assert float(row["real_per_s"]) == pytest.approx(root["real_per_s"], rel=1e-9)
+        assert row["complete"] == "true" and row["multiplier_modulus"] == "" and row["harmonics"] == ""

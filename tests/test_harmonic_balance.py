@@ -246,3 +246,16 @@ def test_forced_response_has_no_steady_state_in_the_bands_and_sums_every_order()
 @pytest.fixture(autouse=True)
 def _single_thread(monkeypatch) -> None:
     monkeypatch.setenv("OPENBLAS_NUM_THREADS", "1")
+
+
+def test_at_standstill_the_sag_is_the_static_solution_with_the_whole_support_matrices() -> None:
+    """Reference: the fixed-frame static equations ``K q = F`` (periodic_references), nothing turning."""
+    model = round_rotor(flat_ratio=0.7)
+    point = response_at(model, 0.0, [Unbalance(2, 1e-4)])
+    assert point.spectrum is None and np.all(point.synchronous == 0) and np.all(point.twice == 0)
+    _, _, stiffness = fixed_frame_matrices(model, 0.0)
+    load = np.where(np.arange(stiffness.shape[0]) % 4 == 1, 1.0, 0.0) * -np.repeat(model.masses, 4) * STANDARD_GRAVITY
+    static = np.linalg.solve(stiffness, load)
+    expected = static[0::4] + 1j * static[1::4]
+    assert np.abs(point.sag - expected).max() <= 1e-10 * np.abs(expected).max()
+    assert np.abs(expected.real).max() > 1e-3 * np.abs(expected).max()  # the cross-coupled bearings push it sideways

@@ -60,7 +60,7 @@ from asymrotor_cli.solvers.periodic_roots import (
     find_periodic_roots,
     find_periodic_roots_series,
 )
-from asymrotor_cli.solvers.root_sets import SearchRegion
+from asymrotor_cli.solvers.root_sets import SearchRegion, default_region
 from asymrotor_cli.solvers.roots import find_roots, find_roots_series
 from asymrotor_cli.solvers.transfer import transfer_system
 
@@ -293,3 +293,31 @@ def test_jeffcott_on_massless_damped_anisotropic_bearings_in_series_has_the_refe
     for edge, inward in zip(edges, (1, -1)):
         assert _unstable_exponents(find_periodic_roots(model, edge * (1 + inward * 1e-4))) == 1
         assert _unstable_exponents(find_periodic_roots(model, edge * (1 - inward * 1e-4))) == 0
+
+
+# ---------------------------------------------------------------- standstill
+
+
+def test_at_standstill_anisotropic_supports_are_solved_exactly_and_set_the_default_range() -> None:
+    """Reference: the fixed-frame equations at zero speed (periodic_references), where nothing turns."""
+    from asymrotor_cli.analyses.speed_grids import (
+        ANISOTROPIC_START_FRACTION,
+        DEFAULT_TOP_SPEED_FACTOR,
+        default_speed_grid,
+    )
+
+    model = round_rotor(flat_ratio=0.7)
+    reference = fixed_frame_eigenvalues(model, 0.0)
+    reference = reference[reference.imag > 0]
+    found = find_roots(model, 0.0, region=default_region(model, 1000.0))
+    assert found.method == "dense" and found.complete
+    inside = reference[np.abs(reference.imag) <= found.region.max_imag]
+    assert exponent_gaps(found.values, reference, 1.0).max() < 1e-9
+    assert exponent_gaps(inside, found.values, 1.0).max() < 1e-9
+    frequencies = np.sort(reference.imag)
+    grid = default_speed_grid(model, count=5)
+    top = DEFAULT_TOP_SPEED_FACTOR * frequencies[1]
+    np.testing.assert_allclose([grid[0], grid[-1]], [ANISOTROPIC_START_FRACTION * top, top], rtol=1e-9)
+    # a series from standstill: exact there, Hill's method above
+    series = find_roots_series(model, [0.0, grid[0]], regions=[default_region(model, grid[-1])] * 2)
+    assert [s.method for s in series] == ["dense", "hill"] and all(s.complete for s in series)

@@ -127,6 +127,8 @@ def test_asymmetric_jeffcott_gravity_sag_and_twice_per_revolution(speed):
     model, k1, k2 = jeffcott(mass=mass, disk_damping=damping)
     point = response.response_at(model, speed, [], gravity=G)
     sag, twice = gravity_closed_form(k1, k2, mass, damping, speed)
+    if speed == 0.0:  # at standstill the 2x part does not turn: the static deflection is the sum
+        sag, twice = sag + twice, 0.0
     assert abs(point.sag[1] - sag) <= CLOSED_FORM_RTOL * abs(sag)
     assert abs(point.twice[1] - twice) <= CLOSED_FORM_RTOL * abs(sag)
     assert np.all(point.synchronous == 0)

@@ -363,7 +363,7 @@ def response_at(
     """
     _check_speed(speed)
     chosen = model.unbalances if unbalances is None else tuple(unbalances)
-    if model.has_anisotropic_supports():
+    if model.has_anisotropic_supports() and speed > 0.0:  # at standstill the equations are time-invariant
         return _periodic_response_at(model, speed, chosen, gravity)
     matrices = _matrices(model, speed)
     synchronous = unbalance_response(model, speed, chosen, matrices)
@@ -371,6 +371,8 @@ def response_at(
         zeros = np.zeros(model.station_count, dtype=complex)
         return StationResponse(float(speed), synchronous, zeros, zeros.copy())
     sag, twice = gravity_response(model, speed, gravity, matrices)
+    if speed == 0.0:  # at standstill the "2x" part does not turn: it is part of the static deflection
+        sag, twice = sag + twice, np.zeros_like(twice)
     return StationResponse(float(speed), synchronous, sag, twice)
 
 
@@ -379,9 +381,6 @@ def _periodic_response_at(model: RotorModel, speed: float, unbalances: Sequence[
     """:func:`response_at` with anisotropic supports: the harmonic balance of both loads."""
     from asymrotor_cli.analyses.harmonic_balance import combined_spectrum, load_spectrum
 
-    if not speed > 0.0:
-        raise OptionError("the forced response with anisotropic supports needs a running speed above 0 "
-                          "(the harmonic balance turns with the shaft)")
     spectrum = load_spectrum(model, speed, unbalance_load(model, speed, unbalances).astype(complex), 0)
     if gravity != 0.0:
         spectrum = combined_spectrum(spectrum, load_spectrum(model, speed, gravity_load(model, gravity), -1))

@@ -40,6 +40,13 @@ SCAN_SPEED_COUNT: int = 41
 #: the rotor at standstill (so that both first critical speeds of an
 #: asymmetric shaft lie inside the range).
 DEFAULT_TOP_SPEED_FACTOR: float = 1.5
+#: Default first speed of a rotor on anisotropic supports, as a fraction of its
+#: default top speed: near standstill the harmonics of Hill's method crowd
+#: together (2 Omega apart) and N grows without bound, while the only
+#: mechanisms there, parametric resonances of high order, are vanishingly
+#: narrow and weak.  Name a lower ``--from-rpm`` (0 included: standstill is
+#: solved exactly) to go lower.
+ANISOTROPIC_START_FRACTION: float = 0.05
 #: Default relative real-part tolerance, times the top speed [1/s per rad/s].
 REAL_TOLERANCE_FACTOR: float = 1e-7
 
@@ -105,7 +112,8 @@ def default_speed_grid(
     for rotors with speed-dependent supports, the span common to all their
     coefficient tables; otherwise 0 to :data:`DEFAULT_TOP_SPEED_FACTOR` times
     the second-lowest natural frequency of the rotor at standstill (dense
-    solver), which covers both first critical speeds of an asymmetric shaft.
+    solver), which covers both first critical speeds of an asymmetric shaft;
+    on anisotropic supports from :data:`ANISOTROPIC_START_FRACTION` of that.
     The default count is :data:`DEFAULT_SPEED_COUNT`.
     """
     if start is None or stop is None:
@@ -140,7 +148,8 @@ def default_speed_range(model: RotorModel) -> tuple[float, float]:
     tables = [s.speeds for s in model.supports if len(s.speeds) > 1]
     if tables:
         return max(t[0] for t in tables), min(t[-1] for t in tables)
-    return 0.0, DEFAULT_TOP_SPEED_FACTOR * _second_natural_frequency(model)
+    top = DEFAULT_TOP_SPEED_FACTOR * _second_natural_frequency(model)
+    return (ANISOTROPIC_START_FRACTION * top if model.has_anisotropic_supports() else 0.0), top
 
 
 def analysis_speed_span(model: RotorModel) -> tuple[float, float]:

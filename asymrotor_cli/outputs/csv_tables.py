@@ -173,7 +173,9 @@ def sweep_csv(result: Any, source: RotorSource) -> str:
     # a periodic system (anisotropic supports): what Hill's method adds, per root
     harmonics = {s: rs.harmonics for s, rs in zip(result.speeds, result.root_sets)}
     for row, (speed, _, root) in zip(rows, result.mode_rows()):
-        row += [math.exp(root.real_per_s * math.pi / speed), root.harmonic_order, root.harmonic_share,
+        # at standstill nothing is periodic (the dense formulation's exact roots): no multiplier, no N
+        modulus = math.exp(root.real_per_s * math.pi / speed) if speed > 0 else None
+        row += [modulus, root.harmonic_order if speed > 0 else None, root.harmonic_share if speed > 0 else None,
                 harmonics[speed]]
     return _table(header, (*SWEEP_COLUMNS, *PERIODIC_COLUMNS), rows)
 

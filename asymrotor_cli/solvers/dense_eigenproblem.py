@@ -185,7 +185,8 @@ def _eigen_retained(
     with positive imaginary part first), the vectors, the reduction and the
     retained ``(M, C, K)``.
     """
-    model.require_isotropic_supports("the dense rotating-frame formulation")
+    if speed != 0.0:  # at standstill the reduction takes anisotropic supports whole
+        model.require_isotropic_supports("the dense rotating-frame formulation")
     reduction, reduced = reduce(model, speed)
     n_second = reduction.second.size
     state, weight = state_matrix(reduced, n_second)

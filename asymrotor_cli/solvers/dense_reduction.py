@@ -41,6 +41,7 @@ from asymrotor_cli.solvers.dense_assembly import (
     DOFS,
     field_stiffness,
     shaft_stiffness,
+    standstill_anisotropy,
     station_matrices,
 )
 
@@ -164,6 +165,9 @@ def _core(model: RotorModel, speed: float) -> _Core:
     every station is such, the model is kept as it is.
     """
     mass, damping, stiffness = station_matrices(model, speed)
+    if speed == 0.0:  # standstill: anisotropic supports are time-invariant, and enter whole
+        extra_damping, extra_stiffness = standstill_anisotropy(model)
+        damping, stiffness = damping + extra_damping, stiffness + extra_stiffness
     count = model.station_count
     blocks = [slice(DOFS * i, DOFS * i + DOFS) for i in range(count)]
     free = np.array(
@@ -310,7 +314,10 @@ def reduce(
     """Merge fields across empty stations, scale rotations, classify DOFs, condense.
 
     Returns the reduction and the retained ``(M, C, K)`` (order: second-order
-    DOFs, then first-order DOFs), in scaled units.
+    DOFs, then first-order DOFs), in scaled units.  Anisotropic supports enter
+    whole at standstill (``speed == 0``, where the equations are
+    time-invariant) and by their isotropic parts at any other speed (the
+    Floquet reference adds the periodic rest).
     """
     negative = [s.name for s in model.stations if min(s.mass, s.transverse_inertia) < 0.0]
     if negative:

@@ -234,7 +234,9 @@ def find_roots_series(
     if method == "floquet":
         from asymrotor_cli.solvers.floquet_roots import floquet_root_set
 
-        return tuple(floquet_root_set(model, s, r) for s, r in zip(speeds, regions))
+        # at standstill nothing turns: the equations are time-invariant, solved exactly by the dense formulation
+        return tuple(floquet_root_set(model, s, r) if s != 0.0 else dense_root_set(model, s, r)
+                     for s, r in zip(speeds, regions))
     if method == "tmm" and model.has_anisotropic_supports():
         # periodic coefficients: Hill's method in the same chain
         return _periodic_series(model, speeds, regions, previous, guesses, max_rounds)
@@ -275,12 +277,21 @@ def _periodic_series(
     guesses: "list[RootSet | None] | None",
     max_rounds: int,
 ) -> tuple[RootSet, ...]:
-    """Exponents by Hill's method, continued in speed or started from per-speed guesses."""
+    """Exponents by Hill's method, continued in speed or started from per-speed guesses.
+
+    At standstill the anisotropic supports are time-invariant (the rotor frame
+    does not turn): the roots there are the dense formulation's, exact.
+    """
     from asymrotor_cli.solvers.periodic_roots import find_periodic_roots
 
     out: list[RootSet] = []
     for i, (speed, region) in enumerate(zip(speeds, regions)):
         start = guesses[i] if guesses is not None and guesses[i] is not None else previous
+        if speed == 0.0:
+            found = dense_root_set(model, speed, region)
+            out.append(found)
+            previous = found
+            continue
         found = find_periodic_roots(model, speed, region=region, previous=start, max_rounds=max_rounds)
         out.append(found)
         previous = found

@@ -87,6 +87,10 @@ def speed_derivatives(
             out.append(derivatives[i])
         elif not len(found.roots):
             out.append(np.zeros(0, dtype=complex))
+        elif model.has_anisotropic_supports() and found.speed == 0.0:
+            # standstill of a periodic system (solved exactly by the dense formulation): the
+            # periodic terms start there, and no time-invariant neighbour speed exists
+            out.append(np.full(len(found.roots), np.nan, dtype=complex))
         elif found.method == "floquet":
             from asymrotor_cli.solvers.floquet_roots import floquet_values
 
