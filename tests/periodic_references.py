@@ -29,6 +29,23 @@ from scipy.optimize import linear_sum_assignment
 from asymrotor_cli.model.rotor import RotorModel, Support, SupportCoefficients
 from asymrotor_cli.solvers.dense_assembly import JROT, shaft_stiffness
 
+#: The anisotropic Jeffcott rotor as a rotor file: 5 kg at the middle of a 600 mm steel shaft; fill in
+#: ``shape`` (of the whole shaft, section ``shaft``), ``supports`` (YAML list items) and ``analysis``.
+JEFFCOTT_FILE = """\
+name: aniso_jeffcott
+materials:
+  steel: {{elastic_modulus: "200 GPa", poisson_ratio: 0.3, density: "7850 kg/m^3"}}
+stations:
+  - {{name: left, z: 0}}
+  - {{name: disk, z: "300 mm", mass: "5 kg"}}
+  - {{name: right, z: "600 mm"}}
+sections:
+  - {{name: shaft, from: left, to: right, material: steel, shape: {shape}}}
+supports:
+{supports}
+analysis: {analysis}
+"""
+
 BEARING_K = np.array([[6e7, 1e6], [-2e6, 4e7]])  # N/m
 BEARING_C = np.array([[2e3, 100.0], [50.0, 3e3]])  # N s/m
 #: The anisotropic stationary spring whose one band splits into three.

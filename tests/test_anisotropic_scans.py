@@ -15,29 +15,21 @@ import subprocess
 import sys
 
 import numpy as np
+from periodic_references import JEFFCOTT_FILE
 from scipy.optimize import minimize_scalar
 
 from asymrotor_cli.rotorfile.loading import load_rotor
 from asymrotor_cli.solvers.floquet import floquet_exponents
 
-ROTOR = """\
-name: aniso_jeffcott_flats
-materials:
-  steel: {{elastic_modulus: "200 GPa", poisson_ratio: 0.3, density: "7850 kg/m^3"}}
-stations:
-  - {{name: left, z: 0}}
-  - {{name: disk, z: "300 mm", mass: "5 kg"}}
-  - {{name: right, z: "600 mm"}}
-sections:
-  - {{name: shaft, from: left, to: right, material: steel,
-     shape: {{type: flats, major_diameter: "{major} mm", across_flats: "{across} mm"}}}}
-supports:
+ROTOR = (
+    JEFFCOTT_FILE.replace("{shape}", '{{type: flats, major_diameter: "{major} mm", across_flats: "{across} mm"}}')
+    .replace("{supports}", """\
   - {{name: b1, station: left, stiffness: "1e9 N/m", damping: "200 N*s/m"}}
   - {{name: b2, station: right, stiffness: "1e9 N/m", damping: "200 N*s/m"}}
   - {{name: spring, station: disk, stiffness_xx: "2e5 N/m", stiffness_yy: "2e4 N/m", damping_xx: "40 N*s/m",
-     damping_yy: "40 N*s/m"}}
-analysis: {{speed_from: "2250 rpm", speed_to: "2450 rpm", speed_count: 9}}
-"""
+     damping_yy: "40 N*s/m"}}""")
+    .replace("{analysis}", '{{speed_from: "2250 rpm", speed_to: "2450 rpm", speed_count: 9}}')
+)
 RPM = math.pi / 30.0
 
 

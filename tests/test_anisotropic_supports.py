@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 from builders import jeffcott
+from periodic_references import JEFFCOTT_FILE
 
 from asymrotor_cli.errors import ModelError
 from asymrotor_cli.model.rotor import RotorModel, Support, SupportCoefficients
@@ -92,20 +93,8 @@ def test_model_json_gives_the_fixed_frame_matrices_of_every_station() -> None:
 # the rotor file's anisotropic form
 # --------------------------------------------------------------------------
 
-ROTOR = """\
-name: aniso_jeffcott
-materials:
-  steel: {{elastic_modulus: "200 GPa", poisson_ratio: 0.3, density: "7850 kg/m^3"}}
-stations:
-  - {{name: left, z: 0}}
-  - {{name: disk, z: "300 mm", mass: "5 kg"}}
-  - {{name: right, z: "600 mm"}}
-sections:
-  - {{from: left, to: right, material: steel, shape: {{type: circle, diameter: "20 mm"}}}}
-supports:
-{supports}
-analysis: {{speed_from: "1000 rpm", speed_to: "8000 rpm"}}
-"""
+ROTOR = JEFFCOTT_FILE.replace("{shape}", '{{type: circle, diameter: "20 mm"}}').replace(
+    "{analysis}", '{{speed_from: "1000 rpm", speed_to: "8000 rpm"}}')
 ANISOTROPIC = """\
   - {name: b1, station: left, stiffness_xx: "2e7 N/m", stiffness_xy: "3e6 N/m", stiffness_yx: "-1e6 N/m",
      stiffness_yy: "1e7 N/m", damping_xx: "300 N*s/m", damping_yy: "500 N*s/m", damping_yx: "40 N*s/m"}
@@ -353,8 +342,8 @@ def test_the_response_table_of_a_periodic_system_has_forward_and_backward_column
 
     # flats and a dashpot at the disk: stable up to the band at about 2066 to 2319 rpm
     rotor = _rotor(tmp_path, ANISOTROPIC + '  - {name: dashpot, station: disk, damping: "40 N*s/m"}\n')
-    text = rotor.read_text().replace('shape: {type: circle, diameter: "20 mm"}',
-                                     'shape: {type: flats, major_diameter: "20 mm", across_flats: "17 mm"}')
+    text = rotor.read_text().replace('{type: circle, diameter: "20 mm"}',
+                                     '{type: flats, major_diameter: "20 mm", across_flats: "17 mm"}')
     rotor.write_text(text + 'unbalances:\n  - {station: disk, amount: "10 g mm", angle: "30 deg"}\n')
     done = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", "response", str(rotor), "--from-rpm", "1000",
                            "--to-rpm", "2000", "--count", "3", "--out", str(tmp_path), "--no-plot"],
