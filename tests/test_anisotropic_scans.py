@@ -78,7 +78,7 @@ def test_threshold_param_on_anisotropic_supports_is_where_the_floquet_growth_cha
 
 
 def test_diameter_scan_on_anisotropic_supports_is_where_the_floquet_growth_changes_sign(tmp_path) -> None:
-    record = _run(tmp_path, "diameter-scan", "--from", "19 mm", "--to", "20 mm", "--count", "3")
+    record = _run(tmp_path, "diameter-scan", "--from", "19 mm", "--to", "20 mm", "--count", "3", "--jobs", "1")
     assert record["complete"]
     major = record["stabilising_diameter_m"] * 1e3
     assert 19.0 < major < 20.0
