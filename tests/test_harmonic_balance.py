@@ -252,7 +252,9 @@ def test_at_standstill_the_sag_is_the_static_solution_with_the_whole_support_mat
     """Reference: the fixed-frame static equations ``K q = F`` (periodic_references), nothing turning."""
     model = round_rotor(flat_ratio=0.7)
     point = response_at(model, 0.0, [Unbalance(2, 1e-4)])
-    assert point.spectrum is None and np.all(point.synchronous == 0) and np.all(point.twice == 0)
+    assert np.all(point.synchronous == 0) and np.all(point.twice == 0)
+    assert point.spectrum.harmonics == 0 and list(point.spectrum.orders) == [0, 1, 2]
+    np.testing.assert_array_equal(point.spectrum.component(0), point.sag)
     _, _, stiffness = fixed_frame_matrices(model, 0.0)
     load = np.where(np.arange(stiffness.shape[0]) % 4 == 1, 1.0, 0.0) * -np.repeat(model.masses, 4) * STANDARD_GRAVITY
     static = np.linalg.solve(stiffness, load)

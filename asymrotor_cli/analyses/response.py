@@ -373,6 +373,12 @@ def response_at(
     sag, twice = gravity_response(model, speed, gravity, matrices)
     if speed == 0.0:  # at standstill the "2x" part does not turn: it is part of the static deflection
         sag, twice = sag + twice, np.zeros_like(twice)
+    if model.has_anisotropic_supports():  # standstill: time-invariant, the spectrum has three orders, N = 0
+        from asymrotor_cli.analyses.harmonic_balance import WhirlSpectrum
+
+        spectrum = WhirlSpectrum(float(speed), np.array([0, 1, 2]), np.vstack([sag, synchronous, twice]), 0, 0.0,
+                                 True)
+        return StationResponse(float(speed), synchronous, sag, twice, spectrum)
     return StationResponse(float(speed), synchronous, sag, twice)
 
 
