@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.dense_assembly import DOFS, JROT
 
 __all__ = [
     "TOLERANCE",
@@ -65,10 +66,8 @@ TOLERANCE: float = 1e-10
 #: Largest number of harmonics ``N`` (``2 N + 1`` rotating-frame harmonics).
 MAX_HARMONICS: int = 12
 
-_DOFS = 4
-_JROT = np.array([[0.0, -1.0], [1.0, 0.0]])
-_RAISE = 0.5 * (np.eye(2) + 1j * _JROT)  # G+
-_LOWER = 0.5 * (np.eye(2) - 1j * _JROT)  # G-
+_RAISE = 0.5 * (np.eye(2) + 1j * JROT)  # G+
+_LOWER = 0.5 * (np.eye(2) - 1j * JROT)  # G-
 
 
 @dataclass(frozen=True)
@@ -116,9 +115,8 @@ def _support_terms(model: RotorModel, speed: float) -> list[tuple[int, np.ndarra
     for support in model.supports:
         if not support.anisotropic:
             continue
-        dk, sk, dc, sc = support.coefficients_at(speed).anisotropy_array()
-        p_k, p_c = np.array([[dk, sk], [sk, -dk]]), np.array([[dc, sc], [sc, -dc]])
-        terms.append((support.station_index, p_k + speed * p_c @ _JROT, p_c))
+        p_k, p_c = support.coefficients_at(speed).anisotropy_matrices()
+        terms.append((support.station_index, p_k + speed * p_c @ JROT, p_c))
     return terms
 
 
@@ -164,7 +162,7 @@ def harmonic_amplitudes(
     pattern = (mass != 0.0) | (damping != 0.0) | (stiffness != 0.0)
     restrained = pattern.any(axis=0) | pattern.any(axis=1)
     for station, _, _ in terms:
-        restrained[_DOFS * station : _DOFS * station + 2] = True
+        restrained[DOFS * station : DOFS * station + 2] = True
     active = np.flatnonzero(restrained)
     count = 2 * harmonics + 1
     result = np.zeros((count, size), dtype=complex)
@@ -179,12 +177,12 @@ def harmonic_amplitudes(
     for row, w in enumerate(frequencies):
         blocks[row][row] = reduced[2] + 1j * w * reduced[1] - w * w * reduced[0]
     # row and column of each entry of the 2x2 support blocks, row-major, in the reduced DOFs
-    translations = [position[_DOFS * station : _DOFS * station + 2] for station, _, _ in terms]
-    rows = np.concatenate([np.repeat(pair, 2) for pair in translations]) if terms else np.zeros(0, int)
-    columns = np.concatenate([np.tile(pair, 2) for pair in translations]) if terms else np.zeros(0, int)
-    for row in range(count):
+    translations = [position[DOFS * station : DOFS * station + 2] for station, _, _ in terms]
+    rows = np.concatenate([np.repeat(pair, 2) for pair in translations] or [np.zeros(0, int)])
+    columns = np.concatenate([np.tile(pair, 2) for pair in translations] or [np.zeros(0, int)])
+    for row in range(count if terms else 0):
         for column, turn in ((row - 1, _RAISE), (row + 1, _LOWER)):
-            if not 0 <= column < count or not terms:
+            if not 0 <= column < count:
                 continue
             # harmonic `column` drives harmonic `row` through each anisotropic support (duplicates summed)
             values = np.concatenate([(turn @ (stiff + 1j * frequencies[column] * damp)).ravel()
@@ -207,7 +205,7 @@ def harmonic_amplitudes(
 def _fixed_frame(amplitudes: np.ndarray, frequency_order: int) -> tuple[np.ndarray, np.ndarray]:
     """Whirl orders and fixed-frame coefficients of rotating-frame harmonics (see module notes)."""
     harmonics = (amplitudes.shape[0] - 1) // 2
-    xi, eta = amplitudes[:, 0::_DOFS], amplitudes[:, 1::_DOFS]
+    xi, eta = amplitudes[:, 0::DOFS], amplitudes[:, 1::DOFS]
     n = np.arange(-harmonics, harmonics + 1)
     forward_orders = frequency_order + 2 * n + 1
     mirrored_orders = 1 - frequency_order - 2 * n

@@ -149,16 +149,12 @@ class ResponseResult:
             Whirl order k: ``k Omega`` forward for k > 0, ``|k| Omega``
             backward for k < 0, the static sag for 0.
         """
-        if self.components is not None:
-            where = self.orders.index(order) if order in self.orders else None
-            if where is not None:
-                return self.components[:, where, :].copy()
-            missing = np.isnan(self.components[:, 0, :]) if self.orders else np.zeros(self.sag.shape, bool)
-            return np.where(missing, np.nan, 0.0).astype(complex)
-        known = {0: self.sag, 1: self.synchronous, 2: self.twice}
-        if order in known:
-            return known[order].copy()
-        return np.where(np.isnan(self.synchronous), np.nan, 0.0).astype(complex)
+        if self.components is not None and order in self.orders:
+            return self.components[:, self.orders.index(order), :].copy()
+        if self.components is None and order in (0, 1, 2):
+            return {0: self.sag, 1: self.synchronous, 2: self.twice}[order].copy()
+        # an order that does not appear: zero where there is a steady state (the sag is NaN where not)
+        return np.where(np.isnan(self.sag), np.nan, 0.0).astype(complex)
 
     def whirl_amplitude(self, order: int) -> np.ndarray:
         """Semi-major axis of the orbit at ``order`` times the running speed [m], NaN without steady state.

@@ -241,6 +241,22 @@ class SupportCoefficients:
         """The four anisotropic parts in :data:`ANISOTROPY_NAMES` order."""
         return np.array([getattr(self, name) for name in ANISOTROPY_NAMES])
 
+    def anisotropy_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """The anisotropic parts as fixed-frame 2x2 matrices, scaled reflections ``[[d, s], [s, -d]]``.
+
+        Returns
+        -------
+        stiffness, damping : numpy.ndarray
+            ``P_k`` [N/m] and ``P_c`` [N s/m]: the stiffness and damping
+            matrices minus their isotropic parts.
+        """
+        return (_reflection(self.stiffness_anisotropy, self.cross_stiffness_anisotropy),
+                _reflection(self.damping_anisotropy, self.cross_damping_anisotropy))
+
+
+def _reflection(difference: float, skew: float) -> np.ndarray:
+    return np.array([[difference, skew], [skew, -difference]])
+
 
 def _fixed_frame_matrix(direct: float, cross: float, difference: float, skew: float) -> np.ndarray:
     """The fixed-frame 2x2 matrix of isotropic parts and anisotropic parts."""

@@ -39,7 +39,6 @@ __all__ = [
     "shaft_stiffness",
     "system_matrices",
     "station_matrices",
-    "standstill_anisotropy",
 ]
 
 #: Multiplication by i on a real 2-vector (xi, eta): (xi, eta) -> (-eta, xi).
@@ -153,47 +152,25 @@ def system_matrices(model: RotorModel, speed: float) -> tuple[np.ndarray, np.nda
         support is anisotropic and ``speed`` is not 0 (then the
         rotating-frame matrices depend on time; :func:`station_matrices`
         gives their isotropic part).  At standstill the two frames coincide
-        and anisotropic supports enter whole (:func:`standstill_anisotropy`).
+        and anisotropic supports enter whole (see :func:`station_matrices`).
     """
     if speed != 0.0:
         model.require_isotropic_supports("the dense rotating-frame formulation")
     mass, damping, stiffness = station_matrices(model, speed)
-    if speed == 0.0:
-        extra_damping, extra_stiffness = standstill_anisotropy(model)
-        damping, stiffness = damping + extra_damping, stiffness + extra_stiffness
     return mass, damping, shaft_stiffness(model) + stiffness
-
-
-def standstill_anisotropy(model: RotorModel) -> tuple[np.ndarray, np.ndarray]:
-    """The anisotropic parts of the supports at standstill, as damping and stiffness terms.
-
-    At zero running speed the rotor frame does not turn, so a support's
-    anisotropic part ``P = [[d, s], [s, -d]]`` acts as the constant matrix it
-    is in the fixed frame (the time-dependent terms of
-    :mod:`asymrotor_cli.solvers.floquet` at ``Omega = 0``); added to
-    :func:`station_matrices` it gives the supports' whole fixed-frame matrices.
-
-    Returns
-    -------
-    damping, stiffness : numpy.ndarray
-        Real (4N, 4N) [N s/m], [N/m]; zero without anisotropic supports.
-    """
-    size = DOFS * model.station_count
-    damping, stiffness = np.zeros((size, size)), np.zeros((size, size))
-    for support in model.supports:
-        if not support.anisotropic:
-            continue
-        dk, sk, dc, sc = support.coefficients_at(0.0).anisotropy_array()
-        translation = slice(DOFS * support.station_index, DOFS * support.station_index + 2)
-        stiffness[translation, translation] += np.array([[dk, sk], [sk, -dk]])
-        damping[translation, translation] += np.array([[dc, sc], [sc, -dc]])
-    return damping, stiffness
 
 
 def station_matrices(
     model: RotorModel, speed: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The station terms of :func:`system_matrices` alone: (4N, 4N), block diagonal, no shaft."""
+    """The station terms of :func:`system_matrices` alone: (4N, 4N), block diagonal, no shaft.
+
+    Supports enter by their isotropic parts, except at standstill: there the
+    rotor frame does not turn, the anisotropic parts ``P = [[d, s], [s, -d]]``
+    are the constant fixed-frame matrices they are, and the supports enter
+    whole (at any other speed they turn at ``-2 Omega`` in the rotor frame:
+    :mod:`asymrotor_cli.solvers.floquet`, :mod:`asymrotor_cli.solvers.hill_chain`).
+    """
     omega = float(speed)
     size = DOFS * model.station_count
     mass = np.zeros((size, size))
@@ -220,5 +197,11 @@ def station_matrices(
             + (ka * identity - kac * JROT)
             + omega * angular_damping @ JROT
         )
+    if omega == 0.0:
+        for support in model.supports:
+            anisotropic_stiffness, anisotropic_damping = support.coefficients_at(0.0).anisotropy_matrices()
+            translation = slice(DOFS * support.station_index, DOFS * support.station_index + 2)
+            stiffness[translation, translation] += anisotropic_stiffness
+            damping[translation, translation] += anisotropic_damping
     return mass, damping, stiffness
 

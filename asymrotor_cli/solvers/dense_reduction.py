@@ -41,7 +41,6 @@ from asymrotor_cli.solvers.dense_assembly import (
     DOFS,
     field_stiffness,
     shaft_stiffness,
-    standstill_anisotropy,
     station_matrices,
 )
 
@@ -165,9 +164,6 @@ def _core(model: RotorModel, speed: float) -> _Core:
     every station is such, the model is kept as it is.
     """
     mass, damping, stiffness = station_matrices(model, speed)
-    if speed == 0.0:  # standstill: anisotropic supports are time-invariant, and enter whole
-        extra_damping, extra_stiffness = standstill_anisotropy(model)
-        damping, stiffness = damping + extra_damping, stiffness + extra_stiffness
     count = model.station_count
     blocks = [slice(DOFS * i, DOFS * i + DOFS) for i in range(count)]
     free = np.array(

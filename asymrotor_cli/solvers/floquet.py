@@ -194,8 +194,7 @@ def periodic_system(model: RotorModel, speed: float) -> PeriodicSystem:
     for support in model.supports:
         if not support.anisotropic:
             continue
-        dk, sk, dc, sc = support.coefficients_at(omega).anisotropy_array()
-        p_k, p_c = np.array([[dk, sk], [sk, -dk]]), np.array([[dc, sc], [sc, -dc]])
+        p_k, p_c = support.coefficients_at(omega).anisotropy_matrices()
         stiff, damp = p_k + omega * p_c @ JROT, p_c
         pair = _retained_pair(model, reduction, support.station_index, support.name)
         rows = slice(n_second + pair, n_second + pair + 2)

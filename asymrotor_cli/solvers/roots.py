@@ -289,10 +289,8 @@ def _periodic_series(
         start = guesses[i] if guesses is not None and guesses[i] is not None else previous
         if speed == 0.0:
             found = dense_root_set(model, speed, region)
-            out.append(found)
-            previous = found
-            continue
-        found = find_periodic_roots(model, speed, region=region, previous=start, max_rounds=max_rounds)
+        else:
+            found = find_periodic_roots(model, speed, region=region, previous=start, max_rounds=max_rounds)
         out.append(found)
         previous = found
     return tuple(out)
