@@ -77,7 +77,8 @@ SYNOPSIS_INFO = "synopsis"
 
 # (file, command as written without its comment): why it is not run.
 EXCLUDED: dict[tuple[str, str], str] = {
-    ("README.md", "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/python -m pytest -q -n auto"):
+    ("README.md", "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && "
+                  ".venv/bin/python -m pytest -q -n auto --dist loadfile"):
         "the README's test command is the whole test suite, which this test is part of; "
         ".ci/run runs exactly it (test_ci_runs_the_readme_test_command)",
     ("docs/reliability.md", "python3 -m pytest -q tests/test_properties.py"):
