@@ -100,17 +100,20 @@ def flexible_rotor(
     return RotorModel(station_list, tuple(fields), supports)
 
 
-def pretend_incomplete(monkeypatch, warning: str) -> None:
-    """Make every root search report itself incomplete, with a warning.
+def pretend_incomplete(monkeypatch, warning: str, where=None) -> None:
+    """Make every root search (or those at speeds where ``where(speed)`` is true) report itself incomplete.
 
     Both entry points of the root search are patched (single speeds and the
     batched speed series the analyses use), so no test can slip past one.
+    The roots found are left as they are: only the certificate is withdrawn.
     """
     from asymrotor_cli.solvers import root_sets, roots
 
     real, real_series = roots.find_roots, roots.find_roots_series
 
     def mark(found):
+        if where is not None and not where(found.speed):
+            return found
         return root_sets.RootSet(found.speed, found.roots, found.region, found.method, False, found.zero_count, (warning,))
 
     monkeypatch.setattr(roots, "find_roots", lambda *a, **k: mark(real(*a, **k)))

@@ -326,6 +326,39 @@ def test_incomplete_root_search_warns_and_exits_1_unless_accepted(runner, rotors
     assert swept.exit_code == 1 and "stability UNKNOWN" in swept.stdout
 
 
+def test_certified_instability_is_an_answer_when_a_search_elsewhere_is_not(runner, rotors, tmp_path, monkeypatch):
+    """Issue 19: an unstable root found is certain; the threshold too when every search below it is certified.
+
+    bones.yaml is unstable between its two critical speeds W1 and W2 (closed
+    form); the searches at two grid speeds above W2 pretend to be
+    uncertified: UNSTABLE with the threshold at W1, exit 0, and the
+    uncertified speeds named.  An uncertified search below W1 leaves the
+    threshold open (a lower one may be missed): exit 1.
+    """
+    def at_grid_speeds(*rpm: float):
+        return lambda speed: any(abs(speed * RPM - r) < 1e-9 * r for r in rpm)
+
+    # bones.yaml's grid: 8000 to 10000 rpm in steps of 100 rpm
+    pretend_incomplete(monkeypatch, "found 2 zeros but the argument principle counts 3",
+                       where=at_grid_speeds(9800.0, 9900.0))
+    result = run(runner, "threshold", rotors / "bones.yaml", "--out", tmp_path, "--json")
+    assert result.exit_code == 0, result.stderr
+    (record,) = json.loads(result.stdout)
+    assert record["stable"] is False and record["complete"] is False
+    assert record["threshold_speed_rpm"] == pytest.approx(W1 * RPM, abs=1.0)
+    assert "UNSTABLE and the threshold" in result.stderr and "argument principle counts 3" in result.stderr
+    swept = run(runner, "sweep", rotors / "bones.yaml", "--out", tmp_path, "--no-plot")
+    assert swept.exit_code == 0 and "UNSTABLE" in swept.stdout
+
+    monkeypatch.undo()
+    pretend_incomplete(monkeypatch, "found 2 zeros but the argument principle counts 3",
+                       where=at_grid_speeds(8100.0))
+    below = run(runner, "threshold", rotors / "bones.yaml", "--out", tmp_path)
+    assert below.exit_code == 1
+    assert "UNSTABLE, threshold" in below.stdout and "not certified" in below.stdout
+    assert "UNSTABLE is certain, but the threshold" in below.stderr
+
+
 # --------------------------------------------------------------------------
 # threshold
 # --------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from asymrotor_cli.analyses.root_tracking import (
     matching_root,
 )
 from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S, SPEED_XTOL
-from asymrotor_cli.analyses.sweep_results import SweepResult
+from asymrotor_cli.analyses.sweep_results import SweepResult, UndecidedInterval
 
 __all__ = [
     "PROBES_PER_CRITICAL_INTERVAL",
@@ -324,7 +324,7 @@ def _followed_maximum(evaluator: RootEvaluator, a: float, b: float, i: int, j: i
     return float(found.x), follower
 
 
-def screen_intervals(evaluator: RootEvaluator) -> list[str]:
+def screen_intervals(evaluator: RootEvaluator) -> list[UndecidedInterval]:
     """Locate and certify every maximum of a root's real part between the speeds searched.
 
     For every interval between neighbouring speeds searched so far, the
@@ -339,15 +339,15 @@ def screen_intervals(evaluator: RootEvaluator) -> list[str]:
 
     Returns
     -------
-    list of str
-        Notes on intervals left undecided (bisection or budget exhausted):
+    list of UndecidedInterval
+        Intervals left undecided (bisection or budget exhausted):
         an instability there cannot be ruled out.  Empty when every interval
         was decided.
     """
     speeds, _ = evaluator.samples()
     pending = [(float(x), float(y), 0) for x, y in zip(speeds[:-1], speeds[1:])]
     budget = SCREEN_BUDGET * len(speeds) + 32
-    notes: list[str] = []
+    notes: list[UndecidedInterval] = []
     while pending:
         evaluator.slopes(sorted({s for x, y, _ in pending for s in (x, y)}))
         bisect: list[tuple[float, float, int]] = []
@@ -395,8 +395,5 @@ def screen_intervals(evaluator: RootEvaluator) -> list[str]:
     return notes
 
 
-def _undecided_note(a: float, b: float, why: str) -> str:
-    return (
-        f"{a * RPM_PER_RAD_S:.6g} to {b * RPM_PER_RAD_S:.6g} rpm: not decided ({why}); "
-        "an instability there is not ruled out"
-    )
+def _undecided_note(a: float, b: float, why: str) -> UndecidedInterval:
+    return UndecidedInterval(float(a), float(b), why)

@@ -102,8 +102,8 @@ class RootEvaluator:
         #: a neighbouring model's root sets by grid speed: starting points for the grid search
         self.grid_guesses: dict[float, Any] | None = None
         self.incomplete: dict[float, tuple[str, ...]] = {}
-        #: notes on speed intervals where the screening could not decide
-        self.undecided: list[str] = []
+        #: speed intervals where the screening could not decide (UndecidedInterval)
+        self.undecided: list[Any] = []
 
     @property
     def evaluations(self) -> int:

@@ -279,6 +279,7 @@ def sweep(
         sample_max_real=tuple(float(evaluator.root_set(v).max_real) for v in samples),
         sample_margins=tuple(float(m) for m in margins),
         undecided=tuple(undecided),
+        uncertified_speeds=tuple(sorted(evaluator.incomplete)),
     )
 
 
@@ -378,9 +379,9 @@ def _threshold_from(
         notes.append(
             f"still unstable at the highest speed analysed ({grid[-1] * RPM_PER_RAD_S:.6g} rpm)"
         )
-    notes.extend(evaluator.undecided)
+    notes.extend(str(u) for u in evaluator.undecided)
     return ThresholdResult(
-        sweep=replace(swept, undecided=tuple(evaluator.undecided)),
+        sweep=replace(swept, undecided=tuple(evaluator.undecided), uncertified_speeds=tuple(sorted(evaluator.incomplete))),
         unstable_ranges=ranges,
         peak_speed=peak_speed,
         peak_root=peak_set.least_stable,

@@ -12,6 +12,7 @@ from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S
 
 __all__ = [
     "SpeedRange",
+    "UndecidedInterval",
     "SweepPoint",
     "SweepResult",
     "ThresholdResult",
@@ -22,6 +23,47 @@ __all__ = [
 # --------------------------------------------------------------------------
 # result objects
 # --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class UndecidedInterval:
+    """A speed interval where the search between speeds could not decide.
+
+    Parameters
+    ----------
+    start, end : float
+        Ends of the interval [rad/s].
+    reason : str
+        Why it was left undecided.
+    """
+
+    start: float
+    end: float
+    reason: str
+
+    def __str__(self) -> str:
+        return (
+            f"{self.start * RPM_PER_RAD_S:.6g} to {self.end * RPM_PER_RAD_S:.6g} rpm: not decided "
+            f"({self.reason}); an instability there is not ruled out"
+        )
+
+
+def verdict_certified(stable: bool | None, ranges: tuple["SpeedRange", ...],
+                      uncertified_speeds: tuple[float, ...], undecided: tuple[UndecidedInterval, ...]) -> bool:
+    """Whether a verdict and its threshold are certified answers.
+
+    Stable is certified only when every search was (``stable`` is True only
+    then).  Unstable is certified as soon as an unstable root was found (a
+    converged zero of the determinant with its real part above the
+    tolerance), and its threshold, the start of the first unstable range,
+    when every search below it was certified and no interval below it was
+    left undecided: an uncertified search above it can only hide another
+    range, not a lower threshold.
+    """
+    if stable is not False:
+        return stable is True
+    first = ranges[0].start
+    return all(s >= first for s in uncertified_speeds) and all(u.start >= first for u in undecided)
 
 
 @dataclass(frozen=True)
@@ -118,9 +160,12 @@ class SweepResult:
         Stability margin at each of ``sample_speeds`` [1/s]: positive
         exactly where a root is unstable (see
         :attr:`asymrotor_cli.solvers.root_sets.RootSet.margin`).
-    undecided : tuple of str
+    undecided : tuple of UndecidedInterval
         Speed intervals where the search between speeds could not decide
         (an instability there is not ruled out).
+    uncertified_speeds : tuple of float
+        Every speed searched (grid, probes near critical speeds, screening)
+        whose root search was not certified complete [rad/s].
     """
 
     speeds: tuple[float, ...]
@@ -133,7 +178,8 @@ class SweepResult:
     sample_speeds: tuple[float, ...] = ()
     sample_max_real: tuple[float, ...] = ()
     sample_margins: tuple[float, ...] = ()
-    undecided: tuple[str, ...] = ()
+    undecided: tuple[UndecidedInterval, ...] = ()
+    uncertified_speeds: tuple[float, ...] = ()
 
     @property
     def speeds_rpm(self) -> np.ndarray:
@@ -152,8 +198,14 @@ class SweepResult:
 
     @property
     def complete(self) -> bool:
-        """Whether the root search was certified complete at every speed and every interval decided."""
-        return all(rs.complete for rs in self.root_sets) and not self.undecided
+        """Whether the root search was certified complete at every speed searched and every interval decided."""
+        return all(rs.complete for rs in self.root_sets) and not self.undecided and not self.uncertified_speeds
+
+    @property
+    def verdict_certified(self) -> bool:
+        """Whether :attr:`stable` and the start of the first unstable range are certified (:func:`verdict_certified`)."""
+        uncertified = tuple(self.uncertified_speeds) + self.incomplete_speeds
+        return verdict_certified(self.stable, self.unstable_ranges, uncertified, self.undecided)
 
     @property
     def incomplete_speeds(self) -> tuple[float, ...]:
@@ -167,7 +219,7 @@ class SweepResult:
             f"{speed * RPM_PER_RAD_S:.6g} rpm: {w}"
             for speed, rs in zip(self.speeds, self.root_sets)
             for w in rs.warnings
-        ) + self.undecided
+        ) + tuple(str(u) for u in self.undecided)
 
     @property
     def unstable_reported(self) -> bool:
@@ -305,6 +357,23 @@ class ThresholdResult:
         if self.margin > 0 or self.sweep.unstable_reported:
             return None
         return True if self.complete else None
+
+    @property
+    def verdict_certified(self) -> bool:
+        """Whether :attr:`stable` and the threshold are certified answers (:func:`verdict_certified`).
+
+        An unstable rotor's verdict is certified even when a search at some
+        other speed was not; its threshold is certified when every search
+        below it was.
+        """
+        sweep = self.sweep
+        uncertified = tuple(sweep.uncertified_speeds) + sweep.incomplete_speeds
+        return verdict_certified(self.stable, self.unstable_ranges, uncertified, sweep.undecided)
+
+    @property
+    def uncertified_speeds(self) -> tuple[float, ...]:
+        """Every speed searched whose root search was not certified complete, sorted [rad/s]."""
+        return tuple(sorted(set(self.sweep.uncertified_speeds) | set(self.sweep.incomplete_speeds)))
 
 
 # --------------------------------------------------------------------------

@@ -39,6 +39,7 @@ __all__ = [
     "report_incomplete",
     "read_rotor",
     "rotor_source",
+    "report_verdict",
 ]
 
 #: rpm per rad/s: speeds are rad/s inside, rpm at the command line.
@@ -280,6 +281,44 @@ def report_incomplete(complete: bool, warnings: Sequence[str], accept: bool,
         warn(f"... and {len(warnings) - len(shown)} more")
     warn(consequence + ("" if accept else "; exit status 1 (use --accept-incomplete to accept)"))
     return 0 if accept else EXIT_CHECK_FAILED
+
+
+def report_verdict(result: Any, warnings: Sequence[str], accept: bool) -> int:
+    """Warn about uncertified searches of a sweep or threshold; the exit status they call for.
+
+    A certified instability is a certified answer: when an unstable root was
+    found and every search below the threshold was certified, the status is
+    0 whatever happened above it, and the warning names the speeds left
+    uncertified (another unstable range may be missing there).  Otherwise as
+    :func:`report_incomplete`, with the consequence for an instability whose
+    threshold is not certified.
+
+    Parameters
+    ----------
+    result : SweepResult or ThresholdResult
+        With ``complete``, ``stable``, ``verdict_certified`` and ``unstable_ranges``.
+    warnings : sequence of str
+        The analysis' warnings.
+    accept : bool
+        The ``--accept-incomplete`` option.
+    """
+    if result.complete or result.stable is not False:
+        return report_incomplete(result.complete, warnings, accept)
+    threshold = rpm_text(result.unstable_ranges[0].start)
+    if not result.verdict_certified:
+        return report_incomplete(
+            False, warnings, accept,
+            f"UNSTABLE is certain, but the threshold {threshold} is not: a search below it could not be "
+            "certified, so the rotor may go unstable at a lower speed",
+        )
+    shown = list(warnings)[:5]
+    for text in shown:
+        warn(text)
+    if len(warnings) > len(shown):
+        warn(f"... and {len(warnings) - len(shown)} more")
+    warn(f"UNSTABLE and the threshold {threshold} are certified (every search below it was); the searches "
+         "named above were not, so another unstable range may be missing there")
+    return 0
 
 
 # --------------------------------------------------------------------------

@@ -16,6 +16,7 @@ from asymrotor_cli.cli.common import (
     progress_bar,
     read_rotor,
     report_incomplete,
+    report_verdict,
     rotor_source,
     rpm_text,
     user_errors,
@@ -89,7 +90,7 @@ def sweep(
             files[out / f"{stem}-campbell.png"] = plots.campbell_png(result, title=title + "Campbell diagram")
         written = atomic_files.write_files(files)
         echo(_sweep_summary(rotor, result, written), quiet)
-        status = report_incomplete(result.complete, result.warnings, accept_incomplete)
+        status = report_verdict(result, result.warnings, accept_incomplete)
     if status:
         raise typer.Exit(status)
 
@@ -237,7 +238,7 @@ def _speed_thresholds(rotors: Sequence[Path], from_rpm: float | None, to_rpm: fl
         echo("\n".join(f"wrote {path}" for path in written), quiet)
     status = 0
     for rotor, _, _, result in entries:
-        status = max(status, report_incomplete(result.complete, [f"{rotor.name}: {w}" for w in result.warnings], accept))
+        status = max(status, report_verdict(result, [f"{rotor.name}: {w}" for w in result.warnings], accept))
     if expected is not None:
         status = max(status, _compare_expected(entries, expected, tolerance_rpm, str(expect), quiet or json_))
     return status
@@ -248,6 +249,8 @@ def _threshold_summary(rotor: Path, rotor_model: Any, result: Any) -> str:
     if result.stable is False:
         ranges = ", ".join(f"{rpm_text(r.start)} to {rpm_text(r.end)}" for r in result.unstable_ranges)
         where = "" if result.threshold_located else " (at or below the start of the range)"
+        if not result.verdict_certified:
+            where += " (not certified: a search below it was not, so it may lie lower)"
         text = (f"{rotor.name}: UNSTABLE, threshold {rpm_text(result.threshold_speed)}{where}; "
                 f"unstable {ranges}; peak real part {result.peak_real:.6g} 1/s at {rpm_text(result.peak_speed)}")
     else:
