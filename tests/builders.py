@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -118,3 +119,20 @@ def pretend_incomplete(monkeypatch, warning: str, where=None) -> None:
 
     monkeypatch.setattr(roots, "find_roots", lambda *a, **k: mark(real(*a, **k)))
     monkeypatch.setattr(roots, "find_roots_series", lambda *a, **k: tuple(mark(f) for f in real_series(*a, **k)))
+
+
+def turned_flats_rotor(ratio: float) -> RotorModel:
+    """21 stations; flats of stiffness ratio ``ratio`` at 20-45 % (axes at 0) and 55-80 % (axes at 90 deg)."""
+    base = flexible_rotor(stations=21, bearing_damping=2000.0)
+    fields = []
+    for i, f in enumerate(base.fields):
+        middle = 0.5 * (base.stations[i].axial_position + base.stations[i + 1].axial_position)
+        weak = f.second_moment_eta * ratio
+        if 0.2 <= middle <= 0.45:
+            f = dataclasses.replace(f, second_moment_xi=weak, principal_angle=0.0)
+        elif 0.55 <= middle <= 0.8:
+            f = dataclasses.replace(f, second_moment_xi=weak, principal_angle=math.pi / 2)
+        else:
+            f = dataclasses.replace(f, second_moment_xi=f.second_moment_eta)
+        fields.append(f)
+    return dataclasses.replace(base, fields=tuple(fields))

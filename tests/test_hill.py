@@ -300,6 +300,7 @@ def test_jeffcott_on_massless_damped_anisotropic_bearings_in_series_has_the_refe
 
 def test_at_standstill_anisotropic_supports_are_solved_exactly_and_set_the_default_range() -> None:
     """Reference: the fixed-frame equations at zero speed (periodic_references), where nothing turns."""
+    from asymrotor_cli.analyses.band_screen import candidate_bands
     from asymrotor_cli.analyses.speed_grids import (
         ANISOTROPIC_START_FRACTION,
         DEFAULT_TOP_SPEED_FACTOR,
@@ -316,7 +317,11 @@ def test_at_standstill_anisotropic_supports_are_solved_exactly_and_set_the_defau
     assert exponent_gaps(inside, found.values, 1.0).max() < 1e-9
     frequencies = np.sort(reference.imag)
     grid = default_speed_grid(model, count=5)
-    top = DEFAULT_TOP_SPEED_FACTOR * frequencies[1]
+    # 1.5 x the second natural frequency at standstill, or 1.5 x the end of the highest band
+    # the shaft's asymmetry may open (tests/test_band_screen.py) if that is higher
+    bands = [b.end for b in candidate_bands(model) if b.possible]
+    top = DEFAULT_TOP_SPEED_FACTOR * max(frequencies[1], *bands)
+    assert top >= DEFAULT_TOP_SPEED_FACTOR * frequencies[1]
     np.testing.assert_allclose([grid[0], grid[-1]], [ANISOTROPIC_START_FRACTION * top, top], rtol=1e-9)
     # a series from standstill: exact there, Hill's method above
     series = find_roots_series(model, [0.0, grid[0]], regions=[default_region(model, grid[-1])] * 2)

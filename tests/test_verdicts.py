@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from builders import flexible_rotor, jeffcott
+from builders import flexible_rotor, jeffcott, turned_flats_rotor
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq, minimize_scalar
@@ -302,23 +302,6 @@ def test_flats_just_above_their_stabilising_diameter_are_unstable() -> None:
 # principal axes turned 90 degrees: a combination band through complex roots
 
 
-def _turned_rotor(ratio: float) -> RotorModel:
-    """21 stations; flats of stiffness ratio ``ratio`` at 20-45 % (axes at 0) and 55-80 % (axes at 90 deg)."""
-    base = flexible_rotor(stations=21, bearing_damping=2000.0)
-    fields = []
-    for i, f in enumerate(base.fields):
-        middle = 0.5 * (base.stations[i].axial_position + base.stations[i + 1].axial_position)
-        weak = f.second_moment_eta * ratio
-        if 0.2 <= middle <= 0.45:
-            f = dataclasses.replace(f, second_moment_xi=weak, principal_angle=0.0)
-        elif 0.55 <= middle <= 0.8:
-            f = dataclasses.replace(f, second_moment_xi=weak, principal_angle=math.pi / 2)
-        else:
-            f = dataclasses.replace(f, second_moment_xi=f.second_moment_eta)
-        fields.append(f)
-    return dataclasses.replace(base, fields=tuple(fields))
-
-
 def _largest_real(model: RotorModel, speed: float) -> float:
     """Largest real part of the dense formulation's eigenvalues at a speed [1/s] (no polishing)."""
     return float(np.max(dense_eigen(model, speed)[0].real))
@@ -340,11 +323,11 @@ def test_turned_flats_just_inside_their_combination_band_are_unstable() -> None:
     window = (22600 / RPM_PER_RAD_S, 22900 / RPM_PER_RAD_S)
 
     def peak(ratio: float) -> float:
-        return _dense_peak(_turned_rotor(ratio), *window)[0]
+        return _dense_peak(turned_flats_rotor(ratio), *window)[0]
 
     critical = brentq(peak, 0.955, 0.965, xtol=1e-8)  # unstable below, stable above
     grid = speed_grid(10000 / RPM_PER_RAD_S, 30000 / RPM_PER_RAD_S, 101)  # 200 rpm apart
-    inside = _turned_rotor(critical * (1 - 1e-4))
+    inside = turned_flats_rotor(critical * (1 - 1e-4))
     peak, peak_speed = _dense_peak(inside, *window)
     assert peak > 0
     result = threshold(inside, grid)
@@ -357,8 +340,40 @@ def test_turned_flats_just_inside_their_combination_band_are_unstable() -> None:
     assert abs(found.start - start) * RPM_PER_RAD_S < END_RPM
     assert abs(found.end - end) * RPM_PER_RAD_S < END_RPM
     assert result.peak_real == pytest.approx(peak, rel=1e-5)
-    outside = threshold(_turned_rotor(critical * (1 + 1e-4)), grid)
+    outside = threshold(turned_flats_rotor(critical * (1 + 1e-4)), grid)
     assert outside.stable is True
+
+
+def test_the_default_speed_range_covers_a_combination_band_above_the_first_critical_speeds() -> None:
+    """Issue 19: turned flats were called stable from 0 to 8099 rpm, unstable from 16672 to 23921 rpm.
+
+    Without a speed range in the file the top speed was 1.5 x the second
+    natural frequency at standstill, below this rotor's combination band of
+    mode families 1 and 4 (merged with that of 1 and 2).  The default now reaches past every band the
+    screen counts possible (tests/test_band_screen.py); the band's ends are
+    where the dense formulation's largest real part crosses zero.
+    """
+    from asymrotor_cli.analyses.speed_grids import (
+        default_range_basis,
+        default_speed_grid,
+    )
+
+    model = turned_flats_rotor(0.9)
+    old_top = 1.5 * np.sort(np.abs(dense_roots(model, 0.0).imag))[1]
+    grid = default_speed_grid(model)
+    result = threshold(model, grid)
+    assert result.stable is False and result.complete
+    (found,) = result.unstable_ranges
+    assert old_top < found.start and found.end < grid[-1]
+    # two humps (the combination bands of families 1 + 2 and 1 + 4 merged): the dense
+    # maximum near the one the threshold located
+    peak, peak_speed = _dense_peak(model, result.peak_speed - 20.0, result.peak_speed + 20.0, count=9)
+    start = brentq(lambda s: _largest_real(model, s), found.start - 5.0, peak_speed, xtol=1e-9 * peak_speed)
+    end = brentq(lambda s: _largest_real(model, s), peak_speed, found.end + 5.0, xtol=1e-9 * peak_speed)
+    assert abs(found.start - start) * RPM_PER_RAD_S < END_RPM
+    assert abs(found.end - end) * RPM_PER_RAD_S < END_RPM
+    assert result.peak_real == pytest.approx(peak, rel=1e-5)
+    assert "combination band of mode families 1 and 4" in default_range_basis(model)
 
 
 # --------------------------------------------------------------------------

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +24,7 @@ __all__ = [
     "default_speed_grid",
     "scan_speed_grid",
     "default_speed_range",
+    "default_range_basis",
     "analysis_speed_span",
     "validated_speeds",
 ]
@@ -36,9 +39,11 @@ DEFAULT_SPEED_COUNT: int = 101
 #: probes around the critical speeds resolve narrow unstable bands between
 #: grid speeds, so a thinner grid than a sweep's gives the same peaks.
 SCAN_SPEED_COUNT: int = 41
-#: Default top speed: this factor times the second-lowest natural frequency of
-#: the rotor at standstill (so that both first critical speeds of an
-#: asymmetric shaft lie inside the range).
+#: Default top speed: this factor times the higher of the second-lowest
+#: natural frequency of the rotor at standstill (so that both first critical
+#: speeds of an asymmetric shaft lie inside the range) and the upper end of
+#: the highest band that the shaft's asymmetry may open among the lowest mode
+#: families (:mod:`asymrotor_cli.analyses.band_screen`).
 DEFAULT_TOP_SPEED_FACTOR: float = 1.5
 #: Default first speed of a rotor on anisotropic supports, as a fraction of its
 #: default top speed: near standstill the harmonics of Hill's method crowd
@@ -47,6 +52,9 @@ DEFAULT_TOP_SPEED_FACTOR: float = 1.5
 #: narrow and weak.  Name a lower ``--from-rpm`` (0 included: standstill is
 #: solved exactly) to go lower.
 ANISOTROPIC_START_FRACTION: float = 0.05
+#: Standstill frequencies below this fraction of the highest are rigid-body
+#: modes (a free-free rotor's: neutral, S = 0 up to rounding).
+RIGID_BODY_FRACTION: float = 1e-6
 #: Default relative real-part tolerance, times the top speed [1/s per rad/s].
 REAL_TOLERANCE_FACTOR: float = 1e-7
 
@@ -143,13 +151,56 @@ def scan_speed_grid(
 
 
 def default_speed_range(model: RotorModel) -> tuple[float, float]:
+    """The speed range analysed when none is given [rad/s].
+
+    The rotor file's ``speed_range``; else the span common to the supports'
+    coefficient tables; else from standstill (on anisotropic supports from
+    :data:`ANISOTROPIC_START_FRACTION` of the top) to
+    :data:`DEFAULT_TOP_SPEED_FACTOR` times the higher of the second-lowest
+    natural frequency at standstill and the upper end of the highest band
+    that the shaft's asymmetry may open among the lowest
+    :data:`~asymrotor_cli.analyses.band_screen.SCREENED_FAMILIES` mode
+    families (:func:`~asymrotor_cli.analyses.band_screen.candidate_bands`).
+    """
     if model.speed_range is not None:
         return float(model.speed_range[0]), float(model.speed_range[1])
     tables = [s.speeds for s in model.supports if len(s.speeds) > 1]
     if tables:
         return max(t[0] for t in tables), min(t[-1] for t in tables)
-    top = DEFAULT_TOP_SPEED_FACTOR * _second_natural_frequency(model)
+    second, end, _ = _standstill_scales(model)
+    top = DEFAULT_TOP_SPEED_FACTOR * max(second, end)
     return (ANISOTROPIC_START_FRACTION * top if model.has_anisotropic_supports() else 0.0), top
+
+
+def default_range_basis(model: RotorModel) -> str | None:
+    """What the default speed range was chosen from, one line; None when the rotor file or its tables set it."""
+    if model.speed_range is not None or any(len(s.speeds) > 1 for s in model.supports):
+        return None
+    from asymrotor_cli.analyses.band_screen import SCREENED_FAMILIES
+
+    second, end, band = _standstill_scales(model)
+    if band is None or second >= end:
+        why = f"the second natural frequency at standstill, {second * RPM_PER_RAD_S:.6g} rpm"
+    else:
+        first, other = band.families
+        kind = (f"the critical-speed band of mode family {first}" if first == other
+                else f"the combination band of mode families {first} and {other}")
+        why = f"the upper end of {kind}, {end * RPM_PER_RAD_S:.6g} rpm, the highest band the shaft's asymmetry may open"
+    return (f"default speed range (the rotor file sets none): up to {DEFAULT_TOP_SPEED_FACTOR:g} x {why} "
+            f"(lowest {SCREENED_FAMILIES} mode families screened); give --to-rpm to judge more")
+
+
+@lru_cache(maxsize=16)
+def _standstill_scales(model: RotorModel) -> tuple[float, float, Any]:
+    """(second natural frequency [rad/s], upper end of the highest possible band [rad/s] or 0, that band or None)."""
+    from asymrotor_cli.analyses.band_screen import candidate_bands
+
+    second = _second_natural_frequency(model)
+    bands = [b for b in candidate_bands(model) if b.possible]
+    if not bands:
+        return second, 0.0, None
+    best = max(bands, key=lambda b: b.end)
+    return second, best.end, best
 
 
 def analysis_speed_span(model: RotorModel) -> tuple[float, float]:
@@ -168,7 +219,9 @@ def _second_natural_frequency(model: RotorModel) -> float:
     frequencies = sorted(
         abs(complex(getattr(r, "value", r)).imag) for r in roots
     )
-    frequencies = [w for w in frequencies if w > 1e-6]
+    # rigid-body modes (neutral: S = 0) come out as rounding noise, not as zero
+    floor = RIGID_BODY_FRACTION * max(frequencies, default=0.0)
+    frequencies = [w for w in frequencies if w > max(floor, 1e-6)]
     if not frequencies:
         raise OptionError(
             "cannot choose a default speed range: the rotor has no vibration mode at "

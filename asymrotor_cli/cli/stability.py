@@ -89,18 +89,36 @@ def sweep(
             files[out / f"{stem}-real-part.png"] = plots.real_part_png(result, title=title + "real part of the roots")
             files[out / f"{stem}-campbell.png"] = plots.campbell_png(result, title=title + "Campbell diagram")
         written = atomic_files.write_files(files)
-        echo(_sweep_summary(rotor, result, written), quiet)
+        echo(_sweep_summary(rotor, result, written, _range_basis(rotor_model, to_rpm)), quiet)
         status = report_verdict(result, result.warnings, accept_incomplete)
     if status:
         raise typer.Exit(status)
 
 
-def _sweep_summary(rotor: Path, result: Any, written: Sequence[Path]) -> str:
+def _range_basis(rotor_model: Any, to_rpm: float | None) -> str | None:
+    """Lines on what was judged: how the default top speed was chosen (when it was), rigid-body modes."""
+    from asymrotor_cli.analyses.band_screen import rigid_body_modes
+    from asymrotor_cli.analyses.speed_grids import default_range_basis
+
+    lines = []
+    if to_rpm is None:
+        lines.append(default_range_basis(rotor_model))
+    rigid = rigid_body_modes(rotor_model)
+    if rigid:
+        lines.append(f"{rigid} rigid-body mode(s): nothing holds the rotor in some direction; their roots "
+                     "(S = 0 in the fixed frame, +-i x speed in the rotating frame) are neutral, not unstable")
+    text = "\n  ".join(line for line in lines if line)
+    return text or None
+
+
+def _sweep_summary(rotor: Path, result: Any, written: Sequence[Path], basis: str | None = None) -> str:
     speeds = result.speeds
     lines = [
         f"{rotor.name}: {len(speeds)} speeds from {rpm_text(speeds[0])} to {rpm_text(speeds[-1])}, "
         f"method {result.method}, {result.mode_count} modes tracked"
     ]
+    if basis is not None:
+        lines.append(f"  {basis}")
     for r in result.unstable_ranges:
         lines.append(f"  unstable from {rpm_text(r.start)} to {rpm_text(r.end)} "
                      "(ends interpolated; 'asymrotor threshold' locates them to 0.01 rpm)")
@@ -234,7 +252,7 @@ def _speed_thresholds(rotors: Sequence[Path], from_rpm: float | None, to_rpm: fl
         typer.echo(json_records.to_json(records), nl=False)
     else:
         for rotor, _, rotor_model, result in entries:
-            echo(_threshold_summary(rotor, rotor_model, result), quiet)
+            echo(_threshold_summary(rotor, rotor_model, result, _range_basis(rotor_model, to_rpm)), quiet)
         echo("\n".join(f"wrote {path}" for path in written), quiet)
     status = 0
     for rotor, _, _, result in entries:
@@ -244,7 +262,7 @@ def _speed_thresholds(rotors: Sequence[Path], from_rpm: float | None, to_rpm: fl
     return status
 
 
-def _threshold_summary(rotor: Path, rotor_model: Any, result: Any) -> str:
+def _threshold_summary(rotor: Path, rotor_model: Any, result: Any, basis: str | None = None) -> str:
     root = result.peak_root
     if result.stable is False:
         ranges = ", ".join(f"{rpm_text(r.start)} to {rpm_text(r.end)}" for r in result.unstable_ranges)
@@ -276,6 +294,8 @@ def _threshold_summary(rotor: Path, rotor_model: Any, result: Any) -> str:
         notes.append("stable" if reference.stable else "unstable")
     if notes:
         text += f"; reference ({reference.source or 'rotor file'}): {', '.join(notes)}"
+    if basis is not None:
+        text += f"\n  {basis}"
     return text
 
 

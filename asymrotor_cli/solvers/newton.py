@@ -44,6 +44,7 @@ def newton_batch(
     regions: list[SearchRegion] | None = None,
     missing: np.ndarray | None = None,
     unresolved: np.ndarray | None = None,
+    rejected: list[list[complex]] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Deflated Newton iteration on a batch of iterates at once.
 
@@ -77,6 +78,11 @@ def newton_batch(
         Per speed index, incremented by the number of converged iterates
         rejected by :func:`resolved_simple_zeros` (a sign that the
         determinant is rounding noise at the 1e-9 scale there).
+    rejected : list of list of complex, optional
+        Per speed index, the rejected iterates and those that did not
+        converge in ``max_iterations`` are appended (where a multiple or
+        nearly multiple zero may sit: see
+        :func:`~asymrotor_cli.solvers.zero_counting.multiple_zeros_near`).
 
     Returns
     -------
@@ -163,6 +169,16 @@ def newton_batch(
         state[check[~simple]] = 2
         if unresolved is not None:
             np.add.at(unresolved, g[check[~simple]], 1)
+        if rejected is not None:
+            for j in check[~simple]:
+                rejected[g[j]].append(complex(x[j]))
+    if rejected is not None:
+        # iterates still wandering after the last step: near a multiple zero
+        # Newton converges slowly, and on the real axis not at all when the
+        # zeros are a conjugate pair closer to it than REAL_TOLERANCE
+        for j in np.nonzero(state == 0)[0]:
+            if np.isfinite(x[j]):
+                rejected[g[j]].append(complex(x[j]))
     return x, state == 1
 
 
@@ -175,12 +191,14 @@ def newton_round(
     regions: list[SearchRegion],
     noisy: np.ndarray,
     max_iterations: int = MAX_ITERATIONS,
+    rejected: list[list[complex]] | None = None,
 ) -> None:
     """One batched deflated-Newton run from starting points at several speeds.
 
     ``seeds`` maps a speed index to its starting points [1/s]; the iterates
     that converge inside their speed's region are merged into ``found`` (in
-    place), and ``noisy`` counts the rejections by the resolution test.
+    place), ``noisy`` counts the rejections by the resolution test and
+    ``rejected`` (per speed, optional) collects the rejected iterates.
     Iterates at a speed stop once the zeros found there meet ``counts``;
     every iterate stops after ``max_iterations`` Newton steps (continued
     roots from the previous speed get ``CONTINUATION_ITERATIONS``, fresh
@@ -192,7 +210,8 @@ def newton_round(
     groups = np.concatenate([np.full(len(v), i) for i, v in seeds.items()])
     missing = np.array([counts[i] - zeros_represented(found[i], sizes[i]) for i in range(len(found))])
     x, ok = newton_batch(
-        system, starts, groups, found, sizes, max_iterations, regions=regions, missing=missing, unresolved=noisy
+        system, starts, groups, found, sizes, max_iterations, regions=regions, missing=missing, unresolved=noisy,
+        rejected=rejected,
     )
     for i in seeds:
         found[i] = merged_roots(found[i], x[(groups == i) & ok], regions[i])

@@ -26,6 +26,7 @@ from asymrotor_cli.solvers.transfer import TransferSystem
 from asymrotor_cli.solvers.zero_counting import (
     circle_phase_steps,
     cluster_zeros,
+    multiple_zeros_near,
     zeros_represented,
 )
 
@@ -78,12 +79,11 @@ def distinct_zeros(system: TransferSystem, found: np.ndarray, group: int, size: 
         radius = min(0.3 * nearest, max(100.0 * spread, 1e-5 * size))
         zeros = cluster_zeros(system, centre, group, radius, size)
         keep = min(members.size, zeros.size)
-        if zeros.size <= 2:
-            # from the contour moments: the iterates of a double zero stall
-            # about sqrt(rounding) apart, with real parts of either sign
-            out.extend(complex(v) for v in zeros[:keep])
-        else:
-            out.extend(complex(v) for v in cluster[:keep])
+        # from the contour moments: the iterates of a double zero stall about
+        # sqrt(rounding) apart, those of a triple one (a free rotor's rigid-body
+        # modes) about its cube root, with real parts of either sign; the
+        # moments give the pair, or the mean of more, as accurately as a simple zero
+        out.extend(complex(v) for v in zeros[:keep])
     return np.array(out, dtype=complex)
 
 
@@ -143,6 +143,10 @@ def recover_roots(
     x, ok = newton_batch(system, dense, np.full(dense.size, group), lists, sizes)
     before = zeros_represented(found, size)
     found = distinct_zeros(system, merged_roots(found, x[ok], region), group, size)
+    if zeros_represented(found, size) < count:
+        # a multiple zero (a free rotor's rigid-body modes): Newton from the dense roots,
+        # split by rounding about it, does not converge; a circle around them counts it
+        found = multiple_zeros_near(system, found, list(dense), group, region)
     if zeros_represented(found, size) > before:
         notes.append("roots recovered from starting points given by the dense formulation")
     # Where the search needed the dense formulation the determinant is often
@@ -152,7 +156,11 @@ def recover_roots(
     # transfer-matrix value that agrees with it.
     resolved = found
     if found.size:
-        resolved = found[resolved_simple_zeros(system, found, np.full(found.size, group), np.full(found.size, size))]
+        simple = resolved_simple_zeros(system, found, np.full(found.size, group), np.full(found.size, size))
+        # the copies of a multiple zero, from a circle's contour moments, are no simple
+        # zeros but are as accurate (see zero_counting.with_multiplicities)
+        repeated = np.array([np.count_nonzero(found == v) > 1 for v in found], dtype=bool)
+        resolved = found[simple | repeated]
     if resolved.size < found.size or zeros_represented(found, size) != count:
         if dense.size and zeros_represented(dense, size) == count:
             chosen = []
@@ -220,9 +228,12 @@ def dense_root_set(model: RotorModel, speed: float, region: SearchRegion) -> Roo
     values, vectors = dense_eigen(model, speed, polish=0)
     # Conjugate pairs come out exactly conjugate and real roots exactly real,
     # so Im S >= 0 keeps one member of each pair, each real root once, and
-    # every copy of a multiple root.
+    # every copy of a multiple root; a pair closer to the axis than
+    # REAL_TOLERANCE (about to meet there) is kept twice, as two real roots,
+    # as the argument principle counts it.
+    near_axis = np.abs(values.imag) <= REAL_TOLERANCE * region.size
     keep = (
-        (values.imag >= 0.0)
+        ((values.imag >= 0.0) | near_axis)
         & (np.abs(values.imag) <= region.max_imag)
         & (values.real >= region.min_real)
         & (values.real <= region.max_real)

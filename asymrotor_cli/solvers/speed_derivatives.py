@@ -20,6 +20,9 @@ __all__ = [
 #: Speed step of the finite differences in :func:`speed_derivatives`,
 #: relative to the search region's size.
 SPEED_STEP = 1e-7
+#: Roots of a set closer together than this fraction of the region size are
+#: copies of one multiple root (the search lists each copy).
+MULTIPLE_ROOT_SEPARATION = 1e-9
 
 
 def speed_derivatives(
@@ -116,7 +119,15 @@ def _difference(found: RootSet, step: tuple[float, float], lower: np.ndarray, up
     upper = np.where(values.imag == 0.0, upper.real, np.where(upper.imag < 0, upper.conj(), upper))
     with np.errstate(all="ignore"):
         slope = (upper - lower) / (step[1] - step[0])
-    return np.where(np.isfinite(slope), slope, np.nan + 0j)
+    # a multiple root (its copies listed apart, as a round rotor's forward and
+    # backward roots at a critical speed) has no derivative of its own: the
+    # one-root Newton step above is meaningless there
+    multiple = np.zeros(values.size, dtype=bool)
+    if values.size > 1:
+        gaps = np.abs(values[:, None] - values[None, :])
+        np.fill_diagonal(gaps, np.inf)
+        multiple = gaps.min(axis=1) <= MULTIPLE_ROOT_SEPARATION * found.region.size
+    return np.where(np.isfinite(slope) & ~multiple, slope, np.nan + 0j)
 
 
 def _nearest_values(values: np.ndarray, candidates: np.ndarray, period_speed: float | None = None) -> np.ndarray:

@@ -16,6 +16,7 @@ __all__ = [
     "zeros_represented",
     "circle_phase_steps",
     "with_multiplicities",
+    "multiple_zeros_near",
     "DOUBLE_ZERO_SEPARATION",
     "cluster_zeros",
 ]
@@ -248,16 +249,78 @@ def with_multiplicities(system: TransferSystem, found: np.ndarray, group: int, s
     """Repeat every multiple root (e.g. coinciding roots of a symmetric rotor).
 
     A value around which a small circle holds m > 1 zeros is replaced by the
-    m zeros that the circle's contour moments give (:func:`cluster_zeros`):
+    m zeros that the circle's contour moments give (:func:`cluster_zeros`,
+    on a circle with no zero near its contour: :func:`_clean_cluster`):
     a double root of a symmetric or undamped rotor comes out to the accuracy
     of a simple one, not to the square root of the determinant's rounding
     that a Newton iterate reaches there.
     """
     out = []
     for s in found:
-        zeros = cluster_zeros(system, complex(s), group, 1e-5 * size, size)
+        zeros = _clean_cluster(system, complex(s), group, 1e-5 * size, size)[0]
         out.extend(zeros if zeros.size > 1 else [complex(s)])
     return np.array(out, dtype=complex)
+
+
+def multiple_zeros_near(system: TransferSystem, found: np.ndarray, candidates: list[complex], group: int,
+                        region: SearchRegion) -> np.ndarray:
+    """Add the multiple or nearly multiple zeros that sit near rejected Newton iterates.
+
+    Newton converges only linearly to a double zero and its iterates stall
+    about the square root of the determinant's rounding away, where the
+    resolution test rejects them; a conjugate pair closer to the real axis
+    than ``REAL_TOLERANCE`` (two roots about to meet there, as the forward
+    and backward roots of a round rotor do at a critical speed) cannot be
+    reached at all by iterates put on the axis.  Around each rejected
+    iterate (those inside the circle of an earlier one skipped) a circle of
+    radius ``1e-5 x size`` (or smaller, see :func:`_clean_cluster`) that
+    winds two or more times gives its zeros from the contour moments
+    (:func:`cluster_zeros`), as accurate as simple ones; they replace the
+    values found inside it, in the upper-half representation (a complex
+    pair once, real zeros each time); only zeros inside ``region`` count.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``found`` with the zeros added.
+    """
+    size = region.size
+    out = np.asarray(found, dtype=complex)
+    done: list[tuple[complex, float]] = []
+    for c in candidates:
+        c = complex(c.real, abs(c.imag))
+        if not region.contains(c) or any(abs(c - d) <= r for d, r in done):
+            continue
+        zeros, radius = _clean_cluster(system, c, group, 1e-5 * size, size)
+        done.append((c, max(radius, 1e-7 * size)))
+        if zeros.size < 2:
+            continue
+        # the circle is clean: its zeros are all the zeros inside it, found ones included
+        kept = out[np.abs(out - c) > radius]
+        inside = [complex(z) for z in zeros if (z.imag > 0 or z.imag == 0) and region.contains(complex(z))]
+        out = np.concatenate([kept, np.array(inside, dtype=complex)])
+    return out
+
+
+def _clean_cluster(system: TransferSystem, centre: complex, group: int, radius: float,
+                   size: float) -> tuple[np.ndarray, float]:
+    """:func:`cluster_zeros` on a circle with no zero near its contour, and its radius; or nothing.
+
+    The contour moments are exact only while every zero is well inside or
+    well outside the circle (the trapezoid rule's error goes as the ratio of
+    the radius to the distance of the nearest zero outside, to the power of
+    the points): the zeros they give must lie within half the radius, and
+    circles of 0.7 and 1.5 times the radius must wind as often.  Else
+    the next circle, ten times smaller, is tried (three sizes in all).
+    """
+    for _ in range(3):
+        zeros = cluster_zeros(system, centre, group, radius, size)
+        if zeros.size >= 2 and np.all(np.abs(zeros - centre) <= 0.5 * radius):
+            if all(cluster_zeros(system, centre, group, f * radius, size).size == zeros.size for f in (0.7, 1.5)):
+                return zeros, radius
+        radius *= 0.1
+    return np.zeros(0, dtype=complex), 0.0
+
 
 
 #: Two zeros inside a small circle closer together than this fraction of its

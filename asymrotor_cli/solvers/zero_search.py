@@ -32,6 +32,7 @@ from asymrotor_cli.solvers.root_sets import (
 )
 from asymrotor_cli.solvers.transfer import TransferSystem
 from asymrotor_cli.solvers.zero_counting import (
+    multiple_zeros_near,
     with_multiplicities,
     zero_counts,
     zeros_represented,
@@ -192,9 +193,11 @@ def search_zeros(
     sizes = np.array([r.size for r in regions])
     found = [np.zeros(0, dtype=complex) for _ in range(p)]
     noisy = np.zeros(p, dtype=int)  # converged iterates rejected as unresolved, per speed
+    rejected: list[list[complex]] = [[] for _ in range(p)]  # and where they stalled
     if seeds:
         newton_round(
-            system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy, CONTINUATION_ITERATIONS
+            system, dict(enumerate(seeds)), found, counts, sizes, regions, noisy, CONTINUATION_ITERATIONS,
+            rejected,
         )
         # Roots that met on (or left) the real axis since the anchor speed:
         # start from the axis near where continuation expected them.
@@ -204,7 +207,8 @@ def search_zeros(
             for i in range(p)
             if axis_events and zeros_represented(found[i], sizes[i]) < counts[i]
         }
-        newton_round(system, {i: e for i, e in events.items() if e.size}, found, counts, sizes, regions, noisy)
+        newton_round(system, {i: e for i, e in events.items() if e.size}, found, counts, sizes, regions, noisy,
+                     rejected=rejected)
     dense_recovery = dense_fallback and model.station_count <= DENSE_FALLBACK_STATIONS
     for round_index in range(max_rounds):
         # A speed where converged iterates keep failing the resolution test has a
@@ -220,7 +224,12 @@ def search_zeros(
             i: seed_points(regions[i], counts[i] - zeros_represented(found[i], sizes[i]), round_index, found[i])
             for i in short
         }
-        newton_round(system, fresh, found, counts, sizes, regions, noisy)
+        newton_round(system, fresh, found, counts, sizes, regions, noisy, rejected=rejected)
+        for i in short:
+            # where iterates stalled on a multiple or nearly multiple zero
+            if rejected[i] and zeros_represented(found[i], sizes[i]) < counts[i]:
+                found[i] = multiple_zeros_near(system, found[i], rejected[i], i, regions[i])
+                rejected[i] = []
     for i in range(p):
         if zeros_represented(found[i], sizes[i]) < counts[i] and found[i].size:
             found[i] = with_multiplicities(system, found[i], i, sizes[i])
