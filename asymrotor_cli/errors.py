@@ -9,6 +9,7 @@ escapes is a bug and keeps its traceback.
 from __future__ import annotations
 
 __all__ = [
+    "Terminated",
     "AsymrotorError",
     "RotorFileError",
     "OptionError",
@@ -17,7 +18,25 @@ __all__ = [
     "IncompleteRootSetError",
     "AsymrotorWarning",
     "ChainFallbackWarning",
+    "KernelCacheWarning",
 ]
+
+
+class Terminated(BaseException):
+    """The process was asked to stop by a signal (SIGTERM, SIGHUP), as Ctrl-C stops it.
+
+    A BaseException, like KeyboardInterrupt, so that no ``except Exception``
+    swallows it and every ``finally`` (the atomic writes' clean-up) runs.
+
+    Parameters
+    ----------
+    signal_number : int
+        The signal received.
+    """
+
+    def __init__(self, signal_number: int) -> None:
+        super().__init__(signal_number)
+        self.signal_number = signal_number
 
 
 class AsymrotorError(Exception):
@@ -107,3 +126,7 @@ class AsymrotorWarning(UserWarning):
 
 class ChainFallbackWarning(AsymrotorWarning):
     """The compiled transfer chain is not in use; the numpy chain (slower) runs instead."""
+
+
+class KernelCacheWarning(AsymrotorWarning):
+    """The compiled kernels cannot be cached on disk; they are compiled in memory on every run."""

@@ -229,7 +229,7 @@ CASES: list[tuple[str, int | None, str | None, str]] = [
     ('wrong_type_number_name.yaml', 7, 'stations[1].name',
      'expected a name (up to 64 letters, digits, "_" or "-", starting with a letter or "_"), got 7 (a name must start with a letter or _)'),
     ('wrong_type_speed_count.yaml', 28, 'analysis.speed_count',
-     'expected a whole number from 2 to 100000, got 10.5'),
+     'expected a whole number from 2 to 20000, got 10.5'),
     ('zero_diameter.yaml', 18, 'sections[2].shape.diameter',
      'expected a length > 0, got 0'),
     ('zero_modulus.yaml', 4, 'materials.steel.elastic_modulus',
@@ -367,6 +367,41 @@ def test_alias_bomb_stops_quickly() -> None:
     error = _load_error(CORPUS / "alias_bomb.yaml")
     assert "alias bomb" in error.message
     assert time.perf_counter() - start < 10.0
+
+
+def _merge_bomb(levels: int, width: int = 10, keys: int = 50) -> str:
+    """Mappings each merging the one before ``width`` times: work 10^levels, few keys, a small file."""
+    lines = ["a0: &a0 {" + ", ".join(f"k{i}: 1" for i in range(keys)) + "}"]
+    for n in range(1, levels):
+        lines.append(f"a{n}: &a{n} {{<<: [" + ", ".join([f"*a{n - 1}"] * width) + "]}")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("levels", [12, 200])
+def test_merge_key_bomb_stops_at_the_node_budget(tmp_path: Path, levels: int) -> None:
+    """Issue 19: merge keys got past the alias-bomb guard (a 66 KB file took 136 s to validate)."""
+    path = tmp_path / "merge_bomb.yaml"
+    path.write_text(_merge_bomb(levels))
+    start = time.perf_counter()
+    error = _load_error(path)
+    assert error.message.startswith(f"the file holds more than {MAX_NODES} YAML values")
+    assert time.perf_counter() - start < 5.0
+
+
+def test_recursive_merge_key_is_one_line_not_a_recursion_error(tmp_path: Path) -> None:
+    """Issue 19: a mapping merged into itself gave a RecursionError traceback."""
+    path = tmp_path / "recursive_merge.yaml"
+    path.write_text("name: x\nstations: &s {a: 1, <<: *s}\n")
+    error = _load_error(path)
+    assert (error.line, error.field_path) == (2, "stations")
+    assert error.message == "a recursive merge key (a mapping merged into itself with <<)"
+
+
+def test_ordinary_merge_keys_still_work(tmp_path: Path) -> None:
+    from asymrotor_cli.rotorfile.safe_yaml import parse_yaml
+
+    data = parse_yaml("base: &b {x: 1, y: 2}\nother: {<<: *b, y: 3}\nboth: {<<: [*b, {z: 4}]}\n", "t.yaml")[0]
+    assert data["other"] == {"x": 1, "y": 3} and data["both"] == {"x": 1, "y": 2, "z": 4}
 
 
 def test_dense_file_near_the_limit_stops_at_the_node_budget(tmp_path: Path) -> None:

@@ -147,6 +147,78 @@ def test_text_from_the_rotor_file_cannot_add_lines_to_a_table(tmp_path):
             assert rows[0][0] in ("speed_rpm", "file", "value_si", "major_diameter_m"), rows[0]
 
 
+@pytest.mark.parametrize("file_name, source", [
+    ("=HYPERLINK(1).yaml", "=cmd|' /C calc'!A0"),
+    ("+1.yaml", "@SUM(1)"),
+    ("-2.yaml", "\t=1"),
+    ("#hash.yaml", "# starts like a comment"),
+    ("'=quoted.yaml", "'@quoted"),
+])
+def test_no_spreadsheet_formula_in_a_table_and_the_tool_reads_its_own_table_back(tmp_path, monkeypatch,
+                                                                                  file_name, source):
+    """Issue 19: text from the rotor file or its name reached CSV cells as formulas (OWASP CSV injection),
+    and --expect rejected the tool's own threshold.csv when a name or the reference source began with '#'."""
+    monkeypatch.chdir(tmp_path)
+    rotor = Path(file_name)  # relative: the name is the cell's first character
+    rotor.write_text(rotor_text("plain", source=source))
+    out = tmp_path / "out"
+    result = run(["threshold", "--count", "3", "--out", str(out), "--", str(rotor)])
+    assert result.exit_code == 0, result.stderr
+    text = (out / "threshold.csv").read_text()
+    header = [line for line in text.splitlines(True) if line.startswith("# ")]
+    body = text[sum(len(line) for line in header):]
+    rows = list(csv.DictReader(io.StringIO(body)))
+    assert len(rows) == 1
+    for cell in rows[0].values():
+        assert not cell.startswith(("=", "+", "@", "\t", "\r")), cell
+        if cell.startswith("-"):
+            float(cell)  # only numbers may start with a minus sign
+    assert rows[0]["file"] == (str(rotor) if file_name[0] == "#" else "'" + str(rotor))
+    again = run(["threshold", "--count", "3", "--out", str(tmp_path / "again"),
+                 "--expect", str(out / "threshold.csv"), "--", str(rotor)])
+    assert again.exit_code == 0, again.stderr
+
+
+def _assert_refused_before_work(result, *fragments: str) -> None:
+    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("asymrotor: error:"), result.stderr
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("kind", sorted(WRITERS))
+def test_output_paths_that_cannot_be_written_are_refused_before_the_work(tmp_path, kind):
+    """Issue 19: a non-UTF-8 rotor file name, or one whose outputs' names pass 255 bytes, gave a
+    traceback after the whole computation; now one line, exit 2, nothing written, at once."""
+    folder = tmp_path / "in"
+    folder.mkdir()
+    strange = Path(os.fsdecode(bytes(folder) + b"/\xff\xfe.yaml"))
+    strange.write_text(rotor_text())
+    started = time.monotonic()
+    _assert_refused_before_work(run(command(kind, strange, tmp_path / "out")), "not valid UTF-8")
+    long = folder / ("r" * 235 + ".yaml")
+    long.write_text(rotor_text())
+    _assert_refused_before_work(run(command(kind, long, tmp_path / "out")), "longer than", "rename it")
+    deep = tmp_path / ("d" * 300) / "out"
+    _assert_refused_before_work(run(command(kind, folder / ".." / "in" / "ok.yaml", deep)))
+    assert time.monotonic() - started < 10.0
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may search any directory")
+def test_an_output_folder_behind_an_unsearchable_directory_is_refused_in_one_line(tmp_path):
+    locked = tmp_path / "locked"
+    (locked / "inner").mkdir(parents=True)
+    rotor = _plain_rotor(tmp_path)
+    locked.chmod(0)
+    try:
+        _assert_refused_before_work(run(command("sweep", rotor, locked / "inner" / "out")), "--out")
+    finally:
+        locked.chmod(0o755)
+
+
 # --------------------------------------------------------------------------
 # atomic writes
 
@@ -248,6 +320,51 @@ def test_real_sigint_during_a_long_sweep(tmp_path):
         assert not out.exists() or not any(out.iterdir())
         return
     pytest.fail("every sweep finished before the signal could be sent")
+
+
+@pytest.mark.parametrize("name, status", [("SIGTERM", 143), ("SIGHUP", 129)])
+def test_sigterm_or_sighup_during_a_long_sweep_cleans_up_like_ctrl_c(tmp_path, name, status):
+    """Issue 19: SIGTERM or SIGHUP while writing left a temporary file; now as Ctrl-C: 128 + signal, one line."""
+    number = getattr(signal, name)
+    for mesh in ("2 cm", "1 cm", "5 mm"):
+        rotor = tmp_path / "r.yaml"
+        rotor.write_text(rotor_text().replace("speed_count: 6}", f"speed_count: 6, max_field_length: {mesh}}}"))
+        out = tmp_path / "out"
+        process = subprocess.Popen(
+            [sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--count", "20000", "--out", str(out)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+        )
+        time.sleep(2.5)  # past the imports, inside the sweep
+        if process.poll() is not None:  # done already: too little work for this machine
+            process.communicate()
+            shutil.rmtree(out, ignore_errors=True)
+            continue
+        process.send_signal(number)
+        stdout, stderr = process.communicate(timeout=120)
+        assert process.returncode == status, (stdout, stderr)
+        assert "Traceback" not in stderr
+        assert stderr.strip().splitlines() == [f"asymrotor: terminated ({name}); no output file was written or changed"]
+        assert not out.exists() or not any(out.iterdir())
+        assert not list(tmp_path.rglob("*.tmp"))
+        return
+    pytest.fail("every sweep finished before the signal could be sent")
+
+
+def test_a_signal_while_the_files_are_staged_leaves_no_temporary(tmp_path, monkeypatch):
+    """The atomic writes' clean-up runs for Terminated as for Ctrl-C (a signal between staging and renaming)."""
+    from asymrotor_cli.errors import Terminated
+
+    _fail_on_call(monkeypatch, os, "replace", 1, Terminated(signal.SIGTERM))
+    result = run(command("threshold", _plain_rotor(tmp_path), tmp_path / "out", "--no-plot"))
+    assert result.exit_code == 143, result.stderr
+    assert "terminated (SIGTERM)" in result.stderr
+    assert not list((tmp_path / "out").glob(".*.tmp"))
+
+
+def _plain_rotor(folder: Path) -> Path:
+    rotor = folder / "r.yaml"
+    rotor.write_text(rotor_text())
+    return rotor
 
 
 # --------------------------------------------------------------------------

@@ -32,8 +32,11 @@ from asymrotor_cli.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
     one_line,
+    report_terminated,
     show_notes,
+    stop_on_signals,
 )
+from asymrotor_cli.errors import Terminated
 
 __all__ = [
     "app",
@@ -154,8 +157,12 @@ halfpower.register(app)  # halfpower
 
 def main() -> None:
     """Console-script entry point of ``asymrotor``."""
+    stop_on_signals()
     show_notes()
-    app()
+    try:
+        app()
+    except Terminated as stop:  # outside a command's own handling (parsing options, help)
+        sys.exit(report_terminated(stop))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,7 +19,7 @@ from typing import Any, NoReturn
 
 import typer
 
-from asymrotor_cli.errors import AsymrotorError
+from asymrotor_cli.errors import AsymrotorError, Terminated
 
 __all__ = [
     "RPM_PER_RAD_S",
@@ -40,6 +40,8 @@ __all__ = [
     "read_rotor",
     "rotor_source",
     "report_verdict",
+    "report_terminated",
+    "stop_on_signals",
 ]
 
 #: rpm per rad/s: speeds are rad/s inside, rpm at the command line.
@@ -151,7 +153,9 @@ def user_errors() -> Iterator[None]:
 
     Any :class:`~asymrotor_cli.errors.AsymrotorError` raised inside the block
     ends the command with its message and :data:`EXIT_BAD_INPUT`; Ctrl-C
-    ends it with :data:`EXIT_INTERRUPTED`.  Anything else is a bug and keeps
+    ends it with :data:`EXIT_INTERRUPTED`, SIGTERM and SIGHUP (once
+    :func:`stop_on_signals` is in force) with 128 + the signal number, all
+    after the atomic writes have removed their temporaries.  Anything else is a bug and keeps
     its traceback.
 
     Raises
@@ -166,6 +170,34 @@ def user_errors() -> Iterator[None]:
     except KeyboardInterrupt:
         typer.echo("asymrotor: interrupted; no output file was written or changed", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Terminated as stop:
+        raise typer.Exit(report_terminated(stop)) from None
+
+
+def report_terminated(stop: Terminated) -> int:
+    """Say that a signal stopped the command; its exit status, 128 + the signal number (SIGTERM 143, SIGHUP 129)."""
+    import signal
+
+    name = signal.Signals(stop.signal_number).name
+    typer.echo(f"asymrotor: terminated ({name}); no output file was written or changed", err=True)
+    return 128 + stop.signal_number
+
+
+def stop_on_signals() -> None:
+    """Make SIGTERM and SIGHUP stop the command as Ctrl-C does: clean up, one line, 128 + signal.
+
+    Called once by the console entry point (not on import: a library must
+    leave the host's signal handling alone).
+    """
+    import signal
+
+    def stop(signal_number: int, _frame: Any) -> None:
+        raise Terminated(signal_number)
+
+    for name in ("SIGTERM", "SIGHUP"):
+        number = getattr(signal, name, None)
+        if number is not None:
+            signal.signal(number, stop)
 
 
 @contextmanager
@@ -349,7 +381,7 @@ def read_rotor(path: Path) -> tuple[Any, Any]:
     from asymrotor_cli.rotorfile.loading import validate_document
 
     document = read_rotor_document(path)
-    return document, build_model(validate_document(document), document.path)
+    return document, build_model(validate_document(document), document.path, document.lines)
 
 
 def rotor_source(document: Any) -> Any:

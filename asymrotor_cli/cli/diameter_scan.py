@@ -32,6 +32,7 @@ from asymrotor_cli.cli.options import (
     RotorArg,
     ToRpmOpt,
     check_out,
+    check_scan_count,
     check_speed_options,
     parse_quantity,
     speeds_from_options,
@@ -78,6 +79,8 @@ def diameter_scan(
         check_speed_options(from_rpm, to_rpm, speed_count, "--speed-count")
         if count < 1:
             raise OptionError(f"--count must be at least 1, got {count}")
+        if count > 1:
+            check_scan_count(count, "--count")
         workers = worker_count(jobs)
         first, _, _ = parse_quantity(diameter_from, "length", "--from")
         last, _, _ = parse_quantity(diameter_to, "length", "--to")
@@ -86,7 +89,7 @@ def diameter_scan(
                 raise OptionError(f"{name} must be a positive length, got {text!r}")
         if count > 1 and first == last:
             raise OptionError(f"--from and --to give the same diameter ({diameter_from}); use --count 1")
-        check_out(out)
+        check_out(out, [rotor])
         document, rotor_model = read_rotor(rotor)
         speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, speed_count, scan=True)
         import numpy as np

@@ -13,6 +13,7 @@ import typer
 
 from asymrotor_cli.cli.common import RPM_PER_RAD_S
 from asymrotor_cli.errors import OptionError
+from asymrotor_cli.model.limits import MAX_SCAN_VALUES, MAX_SPEED_COUNT
 
 __all__ = [
     "Method",
@@ -35,6 +36,7 @@ __all__ = [
     "worker_count",
     "parse_quantity",
     "MAX_SPEED_COUNT",
+    "check_scan_count",
 ]
 
 
@@ -136,13 +138,26 @@ def check_speed_options(from_rpm: float | None, to_rpm: float | None, count: int
         )
 
 
-def check_out(out: Path) -> None:
+def check_scan_count(count: int, option: str) -> None:
+    """Refuse a scan of fewer than 2 or more than :data:`~asymrotor_cli.model.limits.MAX_SCAN_VALUES` values."""
+    if count < 2:
+        raise OptionError(f"{option} must be at least 2, got {count}")
+    if count > MAX_SCAN_VALUES:
+        raise OptionError(
+            f"{option} must be at most {MAX_SCAN_VALUES} (the crossings are located by root finding "
+            f"between the values), got {count}"
+        )
+
+
+def check_out(out: Path, rotors: Sequence[Path] = ()) -> None:
     """Refuse an output directory that cannot be written, before any work.
 
     Parameters
     ----------
     out : Path
         The ``--out`` option; created if missing.
+    rotors : sequence of Path
+        The rotor files (their names go into output names and tables).
 
     Raises
     ------
@@ -151,7 +166,7 @@ def check_out(out: Path) -> None:
     """
     from asymrotor_cli.outputs.atomic_files import check_writable_directory
 
-    check_writable_directory(out)
+    check_writable_directory(out, tuple(rotors))
 
 
 MethodOpt = Annotated[
@@ -240,5 +255,3 @@ def parse_quantity(text: str, kind: str, option: str) -> tuple[float, float, str
     return value, scale, unit
 
 
-#: Most speeds a command accepts in one grid.
-MAX_SPEED_COUNT = 20000

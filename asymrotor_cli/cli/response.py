@@ -184,7 +184,7 @@ def response(
         check_speed_options(from_rpm, to_rpm, count, other_rpm=[("--orbit-rpm", orbit_rpm)],
                             one_rpm_message=True)
         acceleration = _gravity(gravity, no_gravity)
-        check_out(out)
+        check_out(out, [rotor])
         document, model = read_rotor(rotor)
         status = _run_response(rotor, document, model, from_rpm, to_rpm, count, out, unbalance, station,
                                acceleration, orbit_rpm, method.value, frequency_factor, no_plot, quiet,

@@ -36,6 +36,7 @@ from asymrotor_cli.cli.options import (
     RotorArg,
     ToRpmOpt,
     check_out,
+    check_scan_count,
     check_speed_options,
     parse_quantity,
     speeds_from_options,
@@ -71,7 +72,7 @@ def sweep(
     """
     with user_errors():
         check_speed_options(from_rpm, to_rpm, count)
-        check_out(out)
+        check_out(out, [rotor])
         document, rotor_model = read_rotor(rotor)
         speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, count)
         from asymrotor_cli.analyses import stability
@@ -185,7 +186,7 @@ def threshold(
         check_speed_options(from_rpm, to_rpm, count)
         _check_threshold_options(rotors, param, value_from, value_to, param_count, expect, tolerance_rpm)
         workers = worker_count(jobs)
-        check_out(out)
+        check_out(out, rotors)
         if param is not None:
             status = _parameter_threshold(
                 rotors[0], param, value_from, value_to, param_count, from_rpm, to_rpm, count, out,
@@ -212,8 +213,7 @@ def _check_threshold_options(rotors: Sequence[Path], param: str | None, value_fr
             raise OptionError(f"--param works on one rotor file, got {len(rotors)}")
         if expect is not None:
             raise OptionError("--expect compares threshold speeds and cannot be combined with --param")
-        if param_count < 2:
-            raise OptionError(f"--param-count must be at least 2, got {param_count}")
+        check_scan_count(param_count, "--param-count")
     if not math.isfinite(tolerance_rpm) or tolerance_rpm < 0:
         raise OptionError(f"--tolerance-rpm must be a non-negative number, got {tolerance_rpm!r}")
     seen: dict[Path, Path] = {}

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from asymrotor_cli.errors import OptionError
@@ -84,21 +84,72 @@ def _remove_quietly(path: str) -> None:
         pass
 
 
-def check_writable_directory(directory: Path) -> None:
-    """Fail early, before any computation, if ``directory`` cannot hold outputs.
+#: The longest name a command writes from a rotor file's stem, after the stem.
+LONGEST_SUFFIX = "-diameter-real-part.png"
+#: What staging adds to a name: ``.NAME.`` + 8 random characters + ``.tmp`` (:func:`_stage`).
+STAGING_EXTRA = len("..") + 8 + len(".tmp")
+
+
+def check_writable_directory(directory: Path, inputs: Sequence[Path] = ()) -> None:
+    """Fail early, before any computation, if ``directory`` cannot hold the outputs.
+
+    Parameters
+    ----------
+    directory : Path
+        The ``--out`` directory (created later if missing).
+    inputs : sequence of Path
+        Rotor files whose stems name outputs and whose paths go into tables.
 
     Raises
     ------
     OptionError
-        If it exists and is not a directory, or cannot be written.
+        If it exists and is not a directory, cannot be reached or written, a
+        name is not valid UTF-8 (it goes into tables), or an output name
+        (with what staging adds) is longer than the file system allows.
     """
-    if directory.exists() and not directory.is_dir():
-        raise OptionError(f"--out {directory}: exists and is not a directory")
+    for path, what in [(directory, "--out"), *((p, "rotor file") for p in inputs)]:
+        try:
+            str(path).encode("utf-8")
+        except UnicodeEncodeError:
+            raise OptionError(
+                f"{what} {str(path).encode('utf-8', 'backslashreplace').decode()}: the name is not valid "
+                "UTF-8 (it goes into the tables); rename it or reach it through a link"
+            ) from None
+    for part in directory.parts:
+        if len(os.fsencode(part)) > DEFAULT_NAME_LIMIT:
+            raise OptionError(f"--out {directory}: a directory name is longer than {DEFAULT_NAME_LIMIT} bytes")
     probe = directory
-    while not probe.exists():
-        probe = probe.parent
+    try:
+        if directory.exists() and not directory.is_dir():
+            raise OptionError(f"--out {directory}: exists and is not a directory")
+        while not probe.exists():
+            probe = probe.parent
+    except PermissionError:
+        raise OptionError(f"--out {directory}: cannot reach it (no permission to search a parent directory)") from None
+    except OSError as error:
+        raise OptionError(f"--out {directory}: cannot reach it ({error_reason(error)})") from None
     if not os.access(probe, os.W_OK | os.X_OK):
         raise OptionError(f"--out {directory}: no permission to write there")
+    limit = _name_limit(probe)
+    for rotor in inputs:
+        longest = len(os.fsencode(rotor.stem + LONGEST_SUFFIX)) + STAGING_EXTRA
+        if longest > limit:
+            raise OptionError(
+                f"rotor file {rotor.name}: its outputs would be named {rotor.stem}{LONGEST_SUFFIX} and so on, "
+                f"longer than the {limit} bytes a file name may have here; rename it"
+            )
+
+
+#: Longest file name [bytes] where the file system cannot say (Linux, macOS, Windows: 255).
+DEFAULT_NAME_LIMIT = 255
+
+
+def _name_limit(directory: Path) -> int:
+    """Longest file name the file system under ``directory`` takes [bytes]."""
+    try:
+        return int(os.pathconf(directory, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return DEFAULT_NAME_LIMIT
 
 
 def error_reason(error: BaseException) -> str:

@@ -23,6 +23,7 @@ from asymrotor_cli.outputs.formatting import (
     header_lines,
     in_rpm,
     reference_values,
+    spreadsheet_text,
     tolerance_text,
     warning_lines,
 )
@@ -99,7 +100,7 @@ def _cell(value: Any) -> str:
         return str(value)
     if isinstance(value, float):
         return format_float(value)
-    return str(value)
+    return spreadsheet_text(str(value))
 
 
 def _ranges_text(ranges: Iterable[Any]) -> str:

@@ -9,6 +9,7 @@ be read or is neither form is an :class:`~asymrotor_cli.errors.OptionError`.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -17,6 +18,7 @@ from typing import Any
 
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.outputs.atomic_files import error_reason
+from asymrotor_cli.outputs.formatting import text_from_spreadsheet
 
 __all__ = ["read_expected_thresholds"]
 
@@ -61,14 +63,19 @@ def _expected_from_json(text: str, path: str) -> dict[str, float | None]:
 
 
 def _expected_from_csv(text: str, path: str) -> dict[str, float | None]:
-    lines = [line for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    reader = csv.DictReader(lines)
+    # only the leading block of '#' lines is provenance: a data row may start with '#'
+    # (a rotor file named so), and a quoted cell may hold a line break
+    lines = text.splitlines(keepends=True)
+    start = 0
+    while start < len(lines) and (lines[start].startswith("#") or not lines[start].strip()):
+        start += 1
+    reader = csv.DictReader(io.StringIO("".join(lines[start:])))
     if not reader.fieldnames or not {"file", "threshold_speed_rpm"} <= set(reader.fieldnames):
         raise OptionError(
             f"--expect {path}: expected a threshold.csv with columns 'file' and 'threshold_speed_rpm'"
         )
     try:
-        return {row["file"]: _optional_float(row["threshold_speed_rpm"]) for row in reader}
+        return {text_from_spreadsheet(row["file"]): _optional_float(row["threshold_speed_rpm"]) for row in reader}
     except ValueError as error:
         raise OptionError(f"--expect {path}: bad threshold value ({error})") from None
 

@@ -23,6 +23,8 @@ __all__ = [
     "RPM_PER_RAD_S",
     "RotorSource",
     "format_float",
+    "spreadsheet_text",
+    "text_from_spreadsheet",
     "in_rpm",
     "header_lines",
     "tolerance_text",
@@ -75,6 +77,31 @@ def format_float(value: float | None) -> str:
     if math.isinf(value):
         return "inf" if value > 0 else "-inf"
     return format(value, FLOAT_FORMAT)
+
+
+#: First characters that make a spreadsheet read a cell as a formula (OWASP, CSV injection).
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_text(text: str) -> str:
+    """A text cell that no spreadsheet runs as a formula.
+
+    Text starting with ``= + - @``, a tab or a carriage return gets a leading
+    apostrophe, as OWASP recommends for CSV export (``=HYPERLINK(...)`` in a
+    file name is shown, not run); so does text that already starts with an
+    apostrophe followed by one of them, so that :func:`text_from_spreadsheet`
+    gives back exactly the original.  Numbers are never passed here.
+    """
+    if text.startswith(FORMULA_STARTS) or (text.startswith("'") and text[1:].startswith(("'", *FORMULA_STARTS))):
+        return "'" + text
+    return text
+
+
+def text_from_spreadsheet(cell: str) -> str:
+    """The text :func:`spreadsheet_text` was given."""
+    if cell.startswith("'") and cell[1:].startswith(("'", *FORMULA_STARTS)):
+        return cell[1:]
+    return cell
 
 
 def in_rpm(speed: float | None) -> float | None:

@@ -19,9 +19,14 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import TwoSlopeNorm
-from matplotlib.figure import Figure
+
+from asymrotor_cli.outputs.plot_setup import prepare
+
+prepare()  # before matplotlib is imported: its configuration folder
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.colors import TwoSlopeNorm  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = [
     "real_part_png",

@@ -28,6 +28,9 @@ _MAX_ORBIT_PANELS = 6
 
 
 def _figure(size: tuple[float, float] = _SIZE) -> Any:
+    from asymrotor_cli.outputs.plot_setup import prepare
+
+    prepare()  # before matplotlib is imported: its configuration folder
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

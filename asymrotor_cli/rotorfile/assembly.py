@@ -33,6 +33,7 @@ from typing import Any
 from asymrotor_cli.errors import RotorFileError
 from asymrotor_cli.model import sections
 from asymrotor_cli.model.journal_bearing import JournalBearing
+from asymrotor_cli.model.limits import scale_problem
 from asymrotor_cli.model.rotor import (
     COEFFICIENT_NAMES,
     Field,
@@ -43,6 +44,7 @@ from asymrotor_cli.model.rotor import (
     SupportCoefficients,
     Unbalance,
 )
+from asymrotor_cli.rotorfile.field_paths import LineMap, format_path
 from asymrotor_cli.rotorfile.spec import Material, RotorFileSpec, Section, field_pieces
 from asymrotor_cli.rotorfile.supports import Support as SupportSpec
 from asymrotor_cli.rotorfile.validation import validate_data
@@ -64,7 +66,7 @@ class _Point:
         return Station(self.name, self.z, self.mass, self.transverse_inertia, self.polar_inertia)
 
 
-def build_model(spec: RotorFileSpec, source: str) -> RotorModel:
+def build_model(spec: RotorFileSpec, source: str, lines: LineMap | None = None) -> RotorModel:
     """The lumped SI rotor model of a validated rotor file.
 
     Parameters
@@ -74,6 +76,8 @@ def build_model(spec: RotorFileSpec, source: str) -> RotorModel:
     source : str
         Where the file came from; its stem names the rotor when the file
         gives no ``name``.
+    lines : LineMap, optional
+        The file's lines, for the line of an ill-posed value.
 
     Returns
     -------
@@ -84,6 +88,7 @@ def build_model(spec: RotorFileSpec, source: str) -> RotorModel:
     """
     points, fields = _mesh(spec)
     _check_finite(points, fields, source)
+    _check_scales(spec, points, fields, source, lines)
     index = {point.name: i for i, point in enumerate(points)}
     analysis = spec.analysis
     return RotorModel(
@@ -187,6 +192,32 @@ def _check_finite(points: list[_Point], fields: list[Field], source: str) -> Non
             "the lumped model has non-finite or zero section properties or inertias; "
             "check the file for absurdly large or small numbers",
         )
+
+
+def _check_scales(spec: RotorFileSpec, points: list[_Point], fields: list[Field], source: str,
+                  lines: LineMap | None) -> None:
+    """Refuse stiffnesses or masses so far apart that double precision cannot carry both."""
+    owners = spec.section_owners()
+    section_of = {spec.sections[o].label: o for o in owners}
+    stiffnesses = []
+    for field in fields:
+        path = ("sections", section_of.get(field.name, 0))
+        for plane, moment in (("xi", field.second_moment_xi), ("eta", field.second_moment_eta)):
+            stiffnesses.append((field.elastic_modulus * moment / field.length**3, path,
+                                f"section {field.name!r} (E I / l^3 in its {plane} plane, N/m)"))
+    for k, support in enumerate(spec.supports):
+        rows = [(("supports", k, "table", j), row) for j, row in enumerate(support.table or ())]
+        for base, row in rows or [(("supports", k), support)]:
+            for key in ("stiffness", "stiffness_xx", "stiffness_yy"):
+                value = getattr(row, key, None)
+                if isinstance(value, float) and value != 0.0:
+                    stiffnesses.append((abs(value), (*base, key), f"support {support.name!r} {key} (N/m)"))
+    given = {s.name: i for i, s in enumerate(spec.stations)}
+    masses = [(p.mass, ("stations", given.get(p.name, 0), "mass"), f"station {p.name!r} mass (kg)") for p in points]
+    problem = scale_problem(stiffnesses, masses)
+    if problem is not None:
+        path, message = problem
+        raise RotorFileError(source, message, None if lines is None else lines.line(path), format_path(path))
 
 
 def _field(

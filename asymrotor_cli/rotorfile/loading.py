@@ -40,7 +40,7 @@ def load_rotor(path: str | os.PathLike[str]) -> RotorModel:
         For any problem with the file.
     """
     document = read_rotor_document(path)
-    return build_model(validate_document(document), document.path)
+    return build_model(validate_document(document), document.path, document.lines)
 
 
 def validate_document(doc: RotorDocument) -> RotorFileSpec:

@@ -16,6 +16,7 @@ from pydantic import (
     WithJsonSchema,
 )
 
+from asymrotor_cli.model.limits import MAX_SPEED_COUNT
 from asymrotor_cli.rotorfile import units
 from asymrotor_cli.rotorfile.field_paths import FieldPath
 
@@ -221,17 +222,17 @@ Flag = Annotated[bool, BeforeValidator(_flag_validator), WithJsonSchema({"type":
 
 
 def _count_validator(value: Any) -> int:
-    if isinstance(value, int) and not isinstance(value, bool) and 2 <= value <= 100_000:
+    if isinstance(value, int) and not isinstance(value, bool) and 2 <= value <= MAX_SPEED_COUNT:
         return value
     raise ValueError(
-        f"expected a whole number from 2 to 100000, got {units.describe_value(value)}"
+        f"expected a whole number from 2 to {MAX_SPEED_COUNT}, got {units.describe_value(value)}"
     )
 
 
 Count = Annotated[
     int,
     BeforeValidator(_count_validator),
-    WithJsonSchema({"type": "integer", "minimum": 2, "maximum": 100_000}),
+    WithJsonSchema({"type": "integer", "minimum": 2, "maximum": MAX_SPEED_COUNT}),
 ]
 
 

@@ -298,6 +298,7 @@ class _PlainBuilder:
         self.lines: dict[FieldPath, int] = {}
         self.key_lines: dict[FieldPath, int] = {}
         self._active: set[int] = set()
+        self._merging: set[int] = set()
 
     def build(self, node: yaml.Node, path: FieldPath, depth: int) -> Any:
         """Plain value of ``node`` found at ``path``."""
@@ -353,13 +354,19 @@ class _PlainBuilder:
 
     def _mapping(self, node: yaml.MappingNode, path: FieldPath, depth: int) -> dict[str, Any]:
         result: dict[str, Any] = {}
-        for key, (key_node, value_node) in self._entries(node, path).items():
+        for key, (key_node, value_node) in self._entries(node, path, depth).items():
             self.key_lines.setdefault((*path, key), _node_line(key_node))
             result[key] = self.build(value_node, (*path, key), depth + 1)
         return result
 
-    def _entries(self, node: yaml.MappingNode, path: FieldPath) -> dict[str, tuple[yaml.Node, yaml.Node]]:
-        """Entries of a mapping: explicit keys first, then ``<<`` merges that do not clash."""
+    def _entries(self, node: yaml.MappingNode, path: FieldPath, depth: int) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """Entries of a mapping: explicit keys first, then ``<<`` merges that do not clash.
+
+        Every entry a merge brings counts against :data:`MAX_NODES` (whether or
+        not an explicit key wins over it), and each level of merges inside
+        merges against :data:`MAX_DEPTH`, so merge keys cannot get past the
+        alias-bomb guard; a mapping merged into itself is refused.
+        """
         explicit: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         merges: list[yaml.Node] = []
         for key_node, value_node in node.value:
@@ -378,8 +385,16 @@ class _PlainBuilder:
             explicit[key] = (key_node, value_node)
         for merge in merges:
             for source in self._merge_sources(merge, path):
-                self._charge(source, path, 0)
-                for key, entry in self._entries(source, path).items():
+                self._charge(source, path, depth + 1)
+                if id(source) in self._merging:
+                    self._fail(source, path, "a recursive merge key (a mapping merged into itself with <<)")
+                self._merging.add(id(source))
+                try:
+                    merged = self._entries(source, path, depth + 1)
+                finally:
+                    self._merging.discard(id(source))
+                for key, entry in merged.items():
+                    self._charge(entry[0], path, depth + 1)
                     explicit.setdefault(key, entry)
         return explicit
 

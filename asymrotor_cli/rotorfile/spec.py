@@ -12,6 +12,7 @@ from pydantic import (
     model_validator,
 )
 
+from asymrotor_cli.model.limits import MAX_STATIONS
 from asymrotor_cli.rotorfile.quantities import (
     INERTIA_TOLERANCE,
     Angle,
@@ -40,7 +41,6 @@ from asymrotor_cli.rotorfile.quantities import (
 from asymrotor_cli.rotorfile.supports import Support
 
 __all__ = [
-    "MAX_STATIONS",
     "Material",
     "Station",
     "CircleShape",
@@ -60,8 +60,6 @@ __all__ = [
 ]
 
 
-#: Most stations a rotor may have after ``analysis.max_field_length`` refinement.
-MAX_STATIONS = 5000
 
 
 # --------------------------------------------------------------------------
@@ -300,7 +298,9 @@ class RotorFileSpec(FrozenModel):
         True, description="lump the shaft's own mass and rotary inertia onto the stations"
     )
     materials: dict[Name, Material] = Field(default_factory=dict, description="materials by name")
-    stations: tuple[Station, ...] = Field(min_length=1, description="stations along the shaft")
+    stations: tuple[Station, ...] = Field(
+        min_length=1, max_length=MAX_STATIONS, description=f"stations along the shaft (at most {MAX_STATIONS})"
+    )
     sections: tuple[Section, ...] = Field((), description="shaft sections covering every gap once")
     supports: tuple[Support, ...] = Field((), description="supports to ground")
     unbalances: tuple[Unbalance, ...] = Field((), description="unbalances for forced response")

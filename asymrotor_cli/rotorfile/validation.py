@@ -116,6 +116,10 @@ def _translate(detail: Mapping[str, Any], raw: Any) -> tuple[FieldPath, str, boo
         return path, _unknown_key(path[-1], owner), True
     if kind == "missing":
         return path, f'missing required key "{path[-1]}"', False
+    if kind == "too_long":
+        context = detail.get("ctx") or {}
+        return path, (f"at most {context.get('max_length')} entries are allowed (the work of an analysis "
+                      f"grows with them), got {context.get('actual_length')}"), False
     if kind == "union_tag_invalid":
         tag = units.describe_value(_get(raw, (*path, "type")))
         return (*path, "type"), f"unknown shape type {tag}; expected one of: {shapes}", False

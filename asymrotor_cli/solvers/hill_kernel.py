@@ -75,12 +75,12 @@ NORM = 4 * PLANE
 BLOCK = NORM + LANES
 
 if available():
-    import numba
+    from asymrotor_cli.solvers.kernel_cache import jit as _cached_jit
 
-    _jit = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
+    _jit = _cached_jit(fastmath={"contract"}, error_model="numpy")
     #: the normalisation's sums over columns vectorise only when they may be reassociated
-    _jit_sums = numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-    _inline = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy", inline="always")
+    _jit_sums = _cached_jit(fastmath={"contract", "reassoc"}, error_model="numpy")
+    _inline = _cached_jit(fastmath={"contract"}, error_model="numpy", inline="always")
 else:  # pragma: no cover - exercised with ASYMROTOR_KERNEL=numpy
 
     def _jit(function):

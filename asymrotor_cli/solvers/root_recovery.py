@@ -37,6 +37,8 @@ __all__ = [
     "grown_region",
     "certified_root_set",
     "dense_root_set",
+    "checked_dense_root_set",
+    "DENSE_AGREEMENT",
 ]
 
 
@@ -245,3 +247,48 @@ def dense_root_set(model: RotorModel, speed: float, region: SearchRegion) -> Roo
         whirl, fraction = classify_root(s, shape[:, 0:2], speed)
         roots.append(Root(s, whirl, fraction, speed))
     return RootSet(speed, sorted_roots(roots), region, "dense", True, None, ())
+
+
+#: The dense formulation's roots must be zeros of the transfer-matrix determinant to this, relative
+#: to max(|S|, 1e-3 x region size) (its stated accuracy is 1e-8; the margin is the chain's own).
+DENSE_AGREEMENT = 1e-7
+
+
+def checked_dense_root_set(model: RotorModel, speed: float, region: SearchRegion) -> RootSet:
+    """The dense formulation's roots (:func:`dense_root_set`), each checked in the boundary determinant.
+
+    The dense formulation condenses massless DOFs out of the assembled
+    stiffness; where stiffnesses far apart meet (a very stiff shaft on
+    soft supports) the condensation subtracts large numbers and the roots
+    that depend on the small ones lose digits, while the eigen-solver still
+    returns every one.  Each root is checked in the other formulation's
+    determinant: the Newton step ``Delta / Delta'`` there (the distance to
+    its nearest zero, or a fraction of it at a multiple zero) must be within
+    :data:`DENSE_AGREEMENT` of the root.  Where one is not, the set is marked
+    incomplete with a warning naming the worst root, never "complete".
+    Rotors on anisotropic supports are not checked (no time-invariant chain
+    away from standstill).
+    """
+    found = dense_root_set(model, speed, region)
+    if model.has_anisotropic_supports() or not found.roots:
+        return found
+    from asymrotor_cli.solvers.transfer import transfer_system
+
+    values = found.values
+    evaluated = transfer_system(model, np.array([float(speed)])).evaluate(values)
+    with np.errstate(all="ignore"):
+        steps = np.abs(1.0 / evaluated.log_derivative)
+    steps = np.where(evaluated.det_scaled == 0, 0.0, steps)
+    scale = np.maximum(np.abs(values), 1e-3 * region.size)
+    off = ~(steps <= DENSE_AGREEMENT * scale)
+    if not off.any():
+        return found
+    worst = int(np.argmax(np.where(np.isfinite(steps), steps / scale, np.inf)))
+    rpm = speed * 30 / math.pi
+    warning = (
+        f"at {rpm:.6g} rpm {int(off.sum())} root(s) of the dense formulation are not zeros of the transfer-matrix "
+        f"determinant to {DENSE_AGREEMENT:.0e} (worst {complex(values[worst]):.6g}, off by about "
+        f"{steps[worst] / scale[worst]:.1e} relative): the dense formulation is ill-conditioned here "
+        "(stiffnesses or masses far apart); use the transfer-matrix method"
+    )
+    return RootSet(found.speed, found.roots, found.region, "dense", False, None, (warning,))

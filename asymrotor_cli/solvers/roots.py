@@ -21,7 +21,11 @@ from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
 from asymrotor_cli.solvers.boundary_systems import boundary_system
 from asymrotor_cli.solvers.newton import newton_batch
-from asymrotor_cli.solvers.root_recovery import certified_root_set, dense_root_set
+from asymrotor_cli.solvers.root_recovery import (
+    certified_root_set,
+    checked_dense_root_set,
+    dense_root_set,
+)
 from asymrotor_cli.solvers.root_sets import (
     Root,
     RootSet,
@@ -230,7 +234,7 @@ def find_roots_series(
     if guesses is not None and len(guesses) != len(speeds):
         raise OptionError("need one guess (or None) per speed")
     if method == "dense":
-        return tuple(dense_root_set(model, s, r) for s, r in zip(speeds, regions))
+        return tuple(checked_dense_root_set(model, s, r) for s, r in zip(speeds, regions))
     if method == "floquet":
         from asymrotor_cli.solvers.floquet_roots import floquet_root_set
 

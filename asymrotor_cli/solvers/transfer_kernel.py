@@ -73,9 +73,11 @@ _UNAVAILABLE_REASON = ""
 try:  # numba is a dependency; the numpy path remains the reference and the fallback
     if os.environ.get("ASYMROTOR_KERNEL", "").strip().lower() == "numpy":
         raise ImportError("ASYMROTOR_KERNEL=numpy is set")
-    import numba
+    import numba  # noqa: F401 (importable: the kernels below are compiled)
 
-    _jit = numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
+    from asymrotor_cli.solvers.kernel_cache import jit as _cached_jit
+
+    _jit = _cached_jit(fastmath={"contract"}, error_model="numpy")
 except ImportError as error:  # pragma: no cover - exercised with ASYMROTOR_KERNEL=numpy
     _UNAVAILABLE_REASON = str(error) if "ASYMROTOR_KERNEL" in str(error) else f"numba cannot be imported ({error})"
 

@@ -323,6 +323,40 @@ def _clean_cluster(system: TransferSystem, centre: complex, group: int, radius: 
 
 
 
+def _moment_roots(unit: np.ndarray, weighted: np.ndarray, count: int) -> np.ndarray:
+    """``count`` zeros (in units of the radius, about the centre) from the circle's contour moments.
+
+    ``unit`` are the circle's points divided by its radius, ``weighted`` the
+    points' offsets times ``Delta'/Delta``; the power sums ``p_q = mean(unit^q
+    weighted)`` (q = 1..count) give the elementary symmetric functions by
+    Newton's identities, and the zeros are the roots of that polynomial.  An
+    m-fold zero comes out split by about the m-th root of the moments'
+    rounding: roots linked by distances below 30 times ``1e-12^(1/count)``
+    are taken for one multiple zero, their mean repeated (the mean of a
+    cluster is as accurate as a simple zero).
+    """
+    sums = [complex(np.mean(unit**q * weighted)) for q in range(1, count + 1)]
+    elementary = [1.0 + 0j]
+    for k in range(1, count + 1):
+        elementary.append(sum((-1) ** (i - 1) * elementary[k - i] * sums[i - 1] for i in range(1, k + 1)) / k)
+    coefficients = [(-1) ** k * elementary[k] for k in range(count + 1)]
+    roots = np.roots(coefficients) if np.all(np.isfinite(coefficients)) else np.full(count, np.nan)
+    if roots.size != count or not np.all(np.isfinite(roots)):
+        return np.full(count, sums[0] / count)
+    # roots closer than a multiple zero's rounding split are one multiple zero: each group
+    # (linked by that distance) is replaced by its mean, which is accurate where they are not
+    split = 30.0 * 1e-12 ** (1.0 / count)
+    group = np.arange(count)
+    for i in range(count):
+        for j in range(i + 1, count):
+            if abs(roots[i] - roots[j]) <= split:
+                group[group == group[j]] = group[i]
+    for label in np.unique(group):
+        members = group == label
+        roots[members] = roots[members].mean()
+    return roots
+
+
 #: Two zeros inside a small circle closer together than this fraction of its
 #: radius are one double zero (their computed separation is the determinant's
 #: rounding there, about 1e-6 of the radius).
@@ -342,8 +376,10 @@ def cluster_zeros(
     from the zeros, where ``L`` is accurate, so a multiple zero comes out as
     accurately as a simple one.  One zero: ``c + p1``; two: the roots of the
     quadratic they solve, one double zero when they are closer than
-    :data:`DOUBLE_ZERO_SEPARATION` times the radius; more: their mean,
-    repeated.
+    :data:`DOUBLE_ZERO_SEPARATION` times the radius; more: the roots of the
+    polynomial whose power sums the moments are (Newton's identities), or
+    their mean repeated where they lie as close together as the rounding of
+    an m-fold zero splits it (:func:`_moment_roots`).
 
     Returns
     -------
@@ -370,7 +406,7 @@ def cluster_zeros(
             split = 0.0
         zeros = centre + (first + np.array([split, -split])) / 2.0
     else:
-        zeros = np.full(count, centre + first / count)
+        zeros = centre + radius * _moment_roots(offsets / radius, offsets * values.log_derivative, count)
     zeros = np.asarray(zeros, dtype=complex)
     snap = np.abs(zeros.imag) <= REAL_TOLERANCE * size
     zeros[snap] = zeros[snap].real

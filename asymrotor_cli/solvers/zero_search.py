@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from asymrotor_cli.errors import OptionError
+from asymrotor_cli.model.limits import MAX_REGION_ZEROS
 from asymrotor_cli.model.rotor import RotorModel
 from asymrotor_cli.solvers.newton import newton_round
 from asymrotor_cli.solvers.root_recovery import (
@@ -191,6 +193,14 @@ def search_zeros(
             if new_reliable[j]:
                 regions[i], counts[i], reliable[i] = moved[j], new_counts[j], True
     sizes = np.array([r.size for r in regions])
+    crowded = [i for i in range(p) if counts[i] > MAX_REGION_ZEROS]
+    if crowded:
+        i = crowded[0]
+        raise OptionError(
+            f"the search region at {speeds[i] * 30 / np.pi:.6g} rpm holds {int(counts[i])} roots, more than the "
+            f"{MAX_REGION_ZEROS} a search may follow: lower the frequency factor or the top speed (the region "
+            "reaches whirl frequencies of frequency_factor x top speed), or mesh the rotor more coarsely"
+        )
     found = [np.zeros(0, dtype=complex) for _ in range(p)]
     noisy = np.zeros(p, dtype=int)  # converged iterates rejected as unresolved, per speed
     rejected: list[list[complex]] = [[] for _ in range(p)]  # and where they stalled
