@@ -136,3 +136,17 @@ def turned_flats_rotor(ratio: float) -> RotorModel:
             f = dataclasses.replace(f, second_moment_xi=f.second_moment_eta)
         fields.append(f)
     return dataclasses.replace(base, fields=tuple(fields))
+
+
+def assert_refused(result, *fragments: str) -> str:
+    """A CLI result refused before any work: exit 2, one ``asymrotor: error:`` line holding the fragments.
+
+    Nothing on stdout and no traceback; returns the line.
+    """
+    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("asymrotor: error:"), result.stderr
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+    return lines[0]

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+from builders import assert_refused
 from typer.testing import CliRunner
 
 from asymrotor_cli.cli.app import app
@@ -28,16 +29,6 @@ def _run(*args: str):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
-def _refused(result, *fragments: str) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("asymrotor: error:"), result.stderr
-    assert "Traceback" not in result.stderr and result.stdout == ""
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-    return lines[0]
-
-
 @pytest.mark.parametrize("old, new, where", [
     ('across_flats: "4.48 cm"', 'across_flats: "1e-9 m"', "sections[2]"),
     ('stiffness: "4.0716e+07 N/m"', 'stiffness: "1e-29 N/m"', "supports[0].stiffness"),
@@ -49,7 +40,7 @@ def test_ill_posed_scales_are_refused_at_once_naming_the_value(tmp_path, old, ne
     rotor = tmp_path / "extreme.yaml"
     rotor.write_text(CONFIG3.replace(old, new))
     started = time.monotonic()
-    line = _refused(_run("threshold", rotor, "--out", tmp_path / "out"), f": {where}:", "ill-posed")
+    line = assert_refused(_run("threshold", rotor, "--out", tmp_path / "out"), f": {where}:", "ill-posed")
     assert re.match(rf"asymrotor: error: {re.escape(str(rotor))}:\d+: ", line), line
     assert time.monotonic() - started < 10.0
     assert not (tmp_path / "out").exists()
@@ -66,18 +57,18 @@ def test_real_rotors_are_far_inside_the_scale_limit() -> None:
 def test_a_speed_count_in_the_file_has_the_command_line_limit(tmp_path) -> None:
     rotor = tmp_path / "r.yaml"
     rotor.write_text(CONFIG3.replace("speed_count: 41", "speed_count: 100000"))
-    _refused(_run("sweep", rotor, "--out", tmp_path / "out"), "analysis.speed_count",
+    assert_refused(_run("sweep", rotor, "--out", tmp_path / "out"), "analysis.speed_count",
              f"from 2 to {limits.MAX_SPEED_COUNT}")
-    _refused(_run("sweep", ROOT / "rotors" / "config3.yaml", "--count", limits.MAX_SPEED_COUNT + 1,
+    assert_refused(_run("sweep", ROOT / "rotors" / "config3.yaml", "--count", limits.MAX_SPEED_COUNT + 1,
                   "--out", tmp_path / "out"), "--count", f"at most {limits.MAX_SPEED_COUNT}")
 
 
 def test_scan_counts_are_bounded(tmp_path) -> None:
     rotor = ROOT / "rotors" / "config3.yaml"
     too_many = str(limits.MAX_SCAN_VALUES + 1)
-    _refused(_run("diameter-scan", rotor, "--from", "5 cm", "--to", "6 cm", "--count", too_many,
+    assert_refused(_run("diameter-scan", rotor, "--from", "5 cm", "--to", "6 cm", "--count", too_many,
                   "--out", tmp_path / "out"), "--count", f"at most {limits.MAX_SCAN_VALUES}")
-    _refused(_run("threshold", rotor, "--param", "supports.bearing_left.damping", "--from", "1e4 N*s/m",
+    assert_refused(_run("threshold", rotor, "--param", "supports.bearing_left.damping", "--from", "1e4 N*s/m",
                   "--to", "3e4 N*s/m", "--param-count", too_many, "--out", tmp_path / "out"),
              "--param-count", f"at most {limits.MAX_SCAN_VALUES}")
     assert not (tmp_path / "out").exists()
@@ -91,15 +82,15 @@ def test_explicit_stations_have_the_refinement_limit(tmp_path) -> None:
              f"supports: [{{name: b, station: s0, stiffness: 1e7 N/m}}, {{name: c, station: s{count - 1}, stiffness: 1e7 N/m}}]"]
     rotor = tmp_path / "many.yaml"
     rotor.write_text("\n".join(lines) + "\n")
-    _refused(_run("model", rotor), ":4: stations:", f"at most {limits.MAX_STATIONS} entries", f"got {count}")
+    assert_refused(_run("model", rotor), ":4: stations:", f"at most {limits.MAX_STATIONS} entries", f"got {count}")
 
 
-def test_a_search_region_with_too_many_roots_is_refused(tmp_path, monkeypatch) -> None:
+def test_a_search_region_with_too_many_roots_isassert_refused(tmp_path, monkeypatch) -> None:
     """The bound on the zeros a region may hold (4000), shown with a lower one: config3 at 9000 rpm holds 24."""
     from asymrotor_cli.solvers import zero_search
 
     monkeypatch.setattr(zero_search, "MAX_REGION_ZEROS", 10)
-    _refused(_run("eig", ROOT / "rotors" / "config3.yaml", "--speed-rpm", "9000"),
+    assert_refused(_run("eig", ROOT / "rotors" / "config3.yaml", "--speed-rpm", "9000"),
              "the search region at 9000 rpm holds", "more than the 10")
 
 

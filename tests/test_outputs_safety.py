@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 import pytest
-from builders import pretend_incomplete
+from builders import assert_refused, pretend_incomplete
 from typer.testing import CliRunner
 
 from asymrotor_cli.cli import app
@@ -179,15 +179,6 @@ def test_no_spreadsheet_formula_in_a_table_and_the_tool_reads_its_own_table_back
     assert again.exit_code == 0, again.stderr
 
 
-def _assert_refused_before_work(result, *fragments: str) -> None:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("asymrotor: error:"), result.stderr
-    assert "Traceback" not in result.stderr and result.stdout == ""
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-
-
 @pytest.mark.parametrize("kind", sorted(WRITERS))
 def test_output_paths_that_cannot_be_written_are_refused_before_the_work(tmp_path, kind):
     """Issue 19: a non-UTF-8 rotor file name, or one whose outputs' names pass 255 bytes, gave a
@@ -197,12 +188,12 @@ def test_output_paths_that_cannot_be_written_are_refused_before_the_work(tmp_pat
     strange = Path(os.fsdecode(bytes(folder) + b"/\xff\xfe.yaml"))
     strange.write_text(rotor_text())
     started = time.monotonic()
-    _assert_refused_before_work(run(command(kind, strange, tmp_path / "out")), "not valid UTF-8")
+    assert_refused(run(command(kind, strange, tmp_path / "out")), "not valid UTF-8")
     long = folder / ("r" * 235 + ".yaml")
     long.write_text(rotor_text())
-    _assert_refused_before_work(run(command(kind, long, tmp_path / "out")), "longer than", "rename it")
+    assert_refused(run(command(kind, long, tmp_path / "out")), "longer than", "rename it")
     deep = tmp_path / ("d" * 300) / "out"
-    _assert_refused_before_work(run(command(kind, folder / ".." / "in" / "ok.yaml", deep)))
+    assert_refused(run(command(kind, folder / ".." / "in" / "ok.yaml", deep)))
     assert time.monotonic() - started < 10.0
     assert not (tmp_path / "out").exists()
 
@@ -214,7 +205,7 @@ def test_an_output_folder_behind_an_unsearchable_directory_is_refused_in_one_lin
     rotor = _plain_rotor(tmp_path)
     locked.chmod(0)
     try:
-        _assert_refused_before_work(run(command("sweep", rotor, locked / "inner" / "out")), "--out")
+        assert_refused(run(command("sweep", rotor, locked / "inner" / "out")), "--out")
     finally:
         locked.chmod(0o755)
 
@@ -289,20 +280,19 @@ def test_interrupt_while_computing_writes_nothing(tmp_path, monkeypatch):
         assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.skipif(os.name != "posix", reason="SIGINT")
-def test_real_sigint_during_a_long_sweep(tmp_path):
-    """Ctrl-C in a real process: exit 130, one line, no traceback, no file, no temporary.
+def _signal_during_a_long_sweep(folder: Path, number: int) -> tuple[int, str, str, Path]:
+    """(exit status, stdout, stderr, --out) of a real sweep process sent the signal inside the sweep.
 
     The signal must arrive inside the sweep: a sweep that is over before the
     signal (a fast machine) is run again with more work, up to a limit.
     """
     for mesh in ("2 cm", "1 cm", "5 mm"):
-        rotor = tmp_path / "r.yaml"
+        rotor = folder / "r.yaml"
         rotor.write_text(rotor_text().replace("speed_count: 6}", f"speed_count: 6, max_field_length: {mesh}}}"))
-        out = tmp_path / "out"
+        out = folder / "out"
         process = subprocess.Popen(
             [sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--count", "20000", "--out", str(out)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=folder,
             # as from a terminal: a test runner started in the background inherits an
             # ignored SIGINT, which Python (rightly) keeps ignoring
             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
@@ -312,42 +302,27 @@ def test_real_sigint_during_a_long_sweep(tmp_path):
             process.communicate()
             shutil.rmtree(out, ignore_errors=True)
             continue
-        process.send_signal(signal.SIGINT)
-        stdout, stderr = process.communicate(timeout=120)
-        assert process.returncode == 130, (stdout, stderr)
-        assert "Traceback" not in stderr
-        assert stderr.strip().splitlines() == ["asymrotor: interrupted; no output file was written or changed"]
-        assert not out.exists() or not any(out.iterdir())
-        return
-    pytest.fail("every sweep finished before the signal could be sent")
-
-
-@pytest.mark.parametrize("name, status", [("SIGTERM", 143), ("SIGHUP", 129)])
-def test_sigterm_or_sighup_during_a_long_sweep_cleans_up_like_ctrl_c(tmp_path, name, status):
-    """Issue 19: SIGTERM or SIGHUP while writing left a temporary file; now as Ctrl-C: 128 + signal, one line."""
-    number = getattr(signal, name)
-    for mesh in ("2 cm", "1 cm", "5 mm"):
-        rotor = tmp_path / "r.yaml"
-        rotor.write_text(rotor_text().replace("speed_count: 6}", f"speed_count: 6, max_field_length: {mesh}}}"))
-        out = tmp_path / "out"
-        process = subprocess.Popen(
-            [sys.executable, "-m", "asymrotor_cli.cli", "sweep", str(rotor), "--count", "20000", "--out", str(out)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
-        )
-        time.sleep(2.5)  # past the imports, inside the sweep
-        if process.poll() is not None:  # done already: too little work for this machine
-            process.communicate()
-            shutil.rmtree(out, ignore_errors=True)
-            continue
         process.send_signal(number)
         stdout, stderr = process.communicate(timeout=120)
-        assert process.returncode == status, (stdout, stderr)
-        assert "Traceback" not in stderr
-        assert stderr.strip().splitlines() == [f"asymrotor: terminated ({name}); no output file was written or changed"]
-        assert not out.exists() or not any(out.iterdir())
-        assert not list(tmp_path.rglob("*.tmp"))
-        return
+        return process.returncode, stdout, stderr, out
     pytest.fail("every sweep finished before the signal could be sent")
+
+
+@pytest.mark.skipif(os.name != "posix", reason="signals")
+@pytest.mark.parametrize("name, status, line", [
+    ("SIGINT", 130, "asymrotor: interrupted; no output file was written or changed"),
+    # issue 19: SIGTERM or SIGHUP while writing left a temporary file
+    ("SIGTERM", 143, "asymrotor: terminated (SIGTERM); no output file was written or changed"),
+    ("SIGHUP", 129, "asymrotor: terminated (SIGHUP); no output file was written or changed"),
+])
+def test_a_real_signal_during_a_long_sweep_leaves_nothing_behind(tmp_path, name, status, line):
+    """Ctrl-C, SIGTERM or SIGHUP in a real process: 128 + signal, one line, no traceback, no file, no temporary."""
+    code, stdout, stderr, out = _signal_during_a_long_sweep(tmp_path, getattr(signal, name))
+    assert code == status, (stdout, stderr)
+    assert "Traceback" not in stderr
+    assert stderr.strip().splitlines() == [line]
+    assert not out.exists() or not any(out.iterdir())
+    assert not list(tmp_path.rglob("*.tmp"))
 
 
 def test_a_signal_while_the_files_are_staged_leaves_no_temporary(tmp_path, monkeypatch):
