@@ -15,6 +15,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from periodic_references import JEFFCOTT_FILE
 from scipy.optimize import minimize_scalar
 
@@ -67,6 +68,7 @@ def _run(tmp_path, *arguments: str) -> dict:
     return json.loads(done.stdout)
 
 
+@pytest.mark.long
 def test_threshold_param_on_anisotropic_supports_is_where_the_floquet_growth_changes_sign(tmp_path) -> None:
     record = _run(tmp_path, "threshold", "--param", "sections.shaft.shape.across_flats", "--from", "18 mm",
                   "--to", "18.6 mm", "--param-count", "3")
@@ -77,6 +79,7 @@ def test_threshold_param_on_anisotropic_supports_is_where_the_floquet_growth_cha
     assert shallower < 0 < deeper, (across, deeper, shallower)
 
 
+@pytest.mark.long
 def test_diameter_scan_on_anisotropic_supports_is_where_the_floquet_growth_changes_sign(tmp_path) -> None:
     record = _run(tmp_path, "diameter-scan", "--from", "19 mm", "--to", "20 mm", "--count", "3", "--jobs", "1")
     assert record["complete"]

@@ -251,6 +251,7 @@ def _eig_json(*arguments: str) -> dict:
     return json.loads(done.stdout)
 
 
+@pytest.mark.long
 def test_eig_floquet_on_isotropic_supports_has_the_dense_growth_rate() -> None:
     """Reference: the dense rotating-frame eigenvalues (time-invariant: the Floquet exponents are they)."""
     floquet = _eig_json("rotors/bones_hannam.yaml", "--speed-rpm", "9000", "--method", "floquet")
@@ -301,6 +302,7 @@ def test_model_text_shows_the_full_matrices_of_an_anisotropic_rotor(tmp_path) ->
     assert [float(v) for v in left.split()[6:]] == [2e7, 3e6, -1e6, 1e7, 300.0, 0.0, 40.0, 500.0]
 
 
+@pytest.mark.long
 def test_eig_reports_the_exponents_of_hills_method(tmp_path) -> None:
     """Reference: find_periodic_roots on the loaded model (tests/test_hill.py checks it against Floquet)."""
     import json
@@ -331,6 +333,7 @@ def test_eig_reports_the_exponents_of_hills_method(tmp_path) -> None:
     assert "principal frequency" in text.stdout
 
 
+@pytest.mark.long
 def test_the_response_table_of_a_periodic_system_has_forward_and_backward_columns(tmp_path) -> None:
     """Reference: the Python API on the same file (tests/test_harmonic_balance.py checks the API itself)."""
     import csv
@@ -369,6 +372,7 @@ def test_the_response_table_of_a_periodic_system_has_forward_and_backward_column
         assert int(row["harmonics"]) == expected.harmonics[k] >= 2
 
 
+@pytest.mark.long
 def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
     """Reference: the sweep's own root sets (multiplier modulus exp(Re S pi/Omega), N per speed)."""
     import csv
@@ -393,6 +397,7 @@ def test_the_sweep_table_of_a_periodic_system_has_its_columns(tmp_path) -> None:
 
 
 
+@pytest.mark.long
 def test_a_sweep_from_standstill_solves_zero_rpm_exactly(tmp_path) -> None:
     """Reference: ``eig --method dense`` at 0 rpm (the equations are time-invariant there, anisotropic or not)."""
     import csv

@@ -25,6 +25,7 @@ from asymrotor_cli.bench import ChainMismatch, check_chain, expected_chain
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@pytest.mark.long
 def test_quick_benchmark_runs_and_reports_every_figure(tmp_path: Path) -> None:
     page = tmp_path / "performance.md"
     result = subprocess.run(

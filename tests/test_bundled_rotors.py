@@ -75,7 +75,8 @@ def test_tmm_equals_dense_inside_the_appendix_a_unstable_band() -> None:
     assert all(r.max_real > 0 for r in results)
 
 
-@pytest.mark.parametrize("path", ANISOTROPIC, ids=[p.stem for p in ANISOTROPIC])
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=[pytest.mark.long] if p.stem == "generator_journal" else [])
+                                  for p in ANISOTROPIC])
 def test_hill_equals_floquet_on_bundled_rotor(path: Path) -> None:
     from periodic_references import exponent_gaps
 

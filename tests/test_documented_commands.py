@@ -418,7 +418,17 @@ def workspaces(tmp_path_factory: pytest.TempPathFactory) -> Workspaces:
 # ---------------------------------------------------------------- tests
 
 
-@pytest.mark.parametrize("example", EXAMPLES, ids=[e.id for e in EXAMPLES])
+#: Examples that run the anisotropic generator rotor (15-30 s each), and every later example of their
+#: file (which runs the earlier ones first): behind the ``long`` marker (CI's second step).
+LONG_FROM = {"docs/response.md": 291, "docs/validation.md": 259}
+
+
+def _marks(example: Example) -> list:
+    start = LONG_FROM.get(example.doc)
+    return [pytest.mark.long] if start is not None and example.line >= start else []
+
+
+@pytest.mark.parametrize("example", [pytest.param(e, id=e.id, marks=_marks(e)) for e in EXAMPLES])
 def test_documented_command(example: Example, workspaces: Workspaces) -> None:
     if example.key in EXCLUDED:
         pytest.skip(f"{example.id} excluded: {EXCLUDED[example.key]}")

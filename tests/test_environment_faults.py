@@ -39,6 +39,7 @@ def _command(_out: Path) -> list[str]:
     return ["eig", str(ROOT / "rotors" / "config3.yaml"), "--speed-rpm", "9000", "--json"]
 
 
+@pytest.mark.long
 def test_no_cache_locator_compiles_in_memory_with_one_note(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "ASYMROTOR_KERNEL")}
     blocked = subprocess.run([sys.executable, "-m", "asymrotor_cli.cli", *_command(tmp_path)],
@@ -69,6 +70,7 @@ def _as_nobody() -> tuple[list[str], dict[str, str]] | None:
     return None
 
 
+@pytest.mark.long
 def test_a_read_only_install_run_by_an_unprivileged_user_without_home_works() -> None:
     runner = _as_nobody()
     if runner is None:

@@ -153,6 +153,7 @@ def _fixed_frame_max_multiplier(speed: float) -> float:
     return float(np.abs(np.linalg.eigvals(solution.y[:, -1].reshape(4, 4))).max())
 
 
+@pytest.mark.long
 def test_anisotropic_stationary_spring_splits_the_band_into_three() -> None:
     model = jeffcott_with_disk_spring(**SPLIT)
 

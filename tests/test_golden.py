@@ -44,7 +44,8 @@ def test_every_bundled_rotor_has_a_golden_file() -> None:
     )
 
 
-@pytest.mark.parametrize("path", ROTOR_FILES, ids=[p.stem for p in ROTOR_FILES])
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=[pytest.mark.long] if p.stem == "generator_journal" else [])
+                                  for p in ROTOR_FILES])
 def test_sweep_matches_golden_file(path: Path) -> None:
     golden_path = regenerate_golden.GOLDEN / f"{path.stem}.json"
     if not golden_path.exists():

@@ -131,6 +131,7 @@ def round_test_rotor() -> RotorModel:
     return model_from_data(data, "round.yaml")
 
 
+@pytest.mark.long
 def test_bundled_rotor_near_its_critical_against_the_root():
     from scipy.optimize import brentq
 

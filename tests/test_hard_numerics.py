@@ -170,6 +170,7 @@ def test_tiny_masses_next_to_heavy_ones(speed: float) -> None:
 # many stations
 
 
+@pytest.mark.long
 def test_many_stations_against_dense() -> None:
     model = flexible_rotor(stations=DENSE_STATIONS, cross_stiffness=2e6)
     start = time.perf_counter()

@@ -224,6 +224,7 @@ def _disk_spring_rotor() -> RotorModel:
     return jeffcott_with_disk_spring(2e5, 2e4, 5.0)
 
 
+@pytest.mark.long
 def test_forced_response_has_no_steady_state_in_the_bands_and_sums_every_order() -> None:
     model = _disk_spring_rotor()
     speeds = np.array([200.0, 300.0, 313.0, 330.0, 450.0])  # 300 and 330 inside bands 1 and 2

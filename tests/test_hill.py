@@ -152,6 +152,7 @@ def test_isotropic_stationary_spring_band_is_the_closed_form() -> None:
 # ---------------------------------------------------------------- 4. the band splits into three
 
 
+@pytest.mark.long
 def test_an_anisotropic_stationary_spring_splits_the_band_into_three() -> None:
     model = jeffcott_with_disk_spring(**SPLIT)
     grid = np.linspace(271.0, 379.0, 55)  # 2 rad/s: the gaps between the bands are 6-7 rad/s wide
@@ -254,6 +255,7 @@ def test_the_least_stable_exponent_converges_with_the_harmonics() -> None:
 # ---------------------------------------------------------------- 7. the analyses on Hill's method and on Floquet
 
 
+@pytest.mark.long
 def test_threshold_by_hill_and_by_floquet_find_the_same_three_bands() -> None:
     """The product's band ends (zero crossings of the margin, whose per-root tolerance 1e-8 |S| puts them
     up to 7e-7 relative inside the max-real edges SPLIT_EDGES) agree between the two methods to 1e-9."""

@@ -57,6 +57,7 @@ def test_the_double_root_of_a_round_rotor_at_its_critical_speed_is_found_twice()
         assert abs(value - pair.real.mean()) <= 1e-8 * found.region.size
 
 
+@pytest.mark.long
 def test_random_round_rotors_get_certified_verdicts() -> None:
     """The issue's experiment: 40 random axisymmetric rotors over their default ranges (9 UNKNOWN before)."""
     unknown = []

@@ -308,6 +308,7 @@ def _signal_during_a_long_sweep(folder: Path, number: int) -> tuple[int, str, st
     pytest.fail("every sweep finished before the signal could be sent")
 
 
+@pytest.mark.long
 @pytest.mark.skipif(os.name != "posix", reason="signals")
 @pytest.mark.parametrize("name, status, line", [
     ("SIGINT", 130, "asymrotor: interrupted; no output file was written or changed"),
@@ -358,6 +359,7 @@ def test_same_input_gives_byte_identical_csv(tmp_path, kind):
     assert any(name.endswith(".csv") for name in tables[0])
 
 
+@pytest.mark.long
 def test_csv_is_byte_identical_across_processes_and_hash_seeds(tmp_path):
     rotor = tmp_path / "r.yaml"
     rotor.write_text(rotor_text())

@@ -332,6 +332,7 @@ def fixed_frame_rhs(model: RotorModel, speed: float, unbalances, g: float):
     return rhs
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("speed", [150.0, 600.0])
 def test_three_mass_rotor_time_integration(speed):
     """Gyroscopics, cross-coupled bearings, turned principal axes, two unbalances, gravity."""

@@ -176,6 +176,7 @@ def test_sweep_gives_the_same_verdict(relative: float) -> None:
         assert band[0] - 1.0 <= found.start <= found.end <= band[1] + 1.0
 
 
+@pytest.mark.long
 @settings(max_examples=40, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(
@@ -273,6 +274,7 @@ def _static_minimum(model: RotorModel, low: float, high: float) -> tuple[float, 
     return float(found.fun), float(found.x)
 
 
+@pytest.mark.long
 def test_flats_just_above_their_stabilising_diameter_are_unstable() -> None:
     """config2 (35 stations): the stabilising diameter where det K(W) first touches zero, then 0.02 mm either side."""
     window = (7000 / RPM_PER_RAD_S, 9000 / RPM_PER_RAD_S)  # between the flats' two first critical speeds
@@ -318,6 +320,7 @@ def _dense_peak(model: RotorModel, low: float, high: float, count: int = 7) -> t
     return -float(found.fun), float(found.x)
 
 
+@pytest.mark.long
 def test_turned_flats_just_inside_their_combination_band_are_unstable() -> None:
     """The band through complex roots near 22 750 rpm, 1e-4 relative inside and outside its boundary ratio."""
     window = (22600 / RPM_PER_RAD_S, 22900 / RPM_PER_RAD_S)
