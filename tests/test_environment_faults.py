@@ -106,3 +106,14 @@ def test_an_output_folder_nobody_may_not_reach_is_refused_in_one_line_before_the
         assert "no permission" in lines[0] and result.stdout == ""
     finally:
         shutil.rmtree(locked, ignore_errors=True)
+
+
+def test_pint_caches_its_registry_in_the_users_cache_folder(tmp_path: Path) -> None:
+    """Issue 18: pint's registry cached the standard way (cache_folder, XDG_CACHE_HOME respected)."""
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    code = "from asymrotor_cli.rotorfile.units import to_si; print(to_si('3 mil', 'length'))"
+    for _ in range(2):  # the first run writes the cache, the second reads it
+        result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+        assert result.returncode == 0 and result.stderr == "", result.stderr
+        assert float(result.stdout) == pytest.approx(7.62e-5, rel=1e-12)  # 3 thousandths of an inch
+    assert any((tmp_path / "cache" / "pint").iterdir())
