@@ -164,9 +164,9 @@ def default_speed_range(model: RotorModel) -> tuple[float, float]:
     """
     if model.speed_range is not None:
         return float(model.speed_range[0]), float(model.speed_range[1])
-    tables = [s.speeds for s in model.supports if len(s.speeds) > 1]
-    if tables:
-        return max(t[0] for t in tables), min(t[-1] for t in tables)
+    tables = _table_span(model)
+    if tables is not None:
+        return tables
     second, end, _ = _standstill_scales(model)
     top = DEFAULT_TOP_SPEED_FACTOR * max(second, end)
     return (ANISOTROPIC_START_FRACTION * top if model.has_anisotropic_supports() else 0.0), top
@@ -174,7 +174,7 @@ def default_speed_range(model: RotorModel) -> tuple[float, float]:
 
 def default_range_basis(model: RotorModel) -> str | None:
     """What the default speed range was chosen from, one line; None when the rotor file or its tables set it."""
-    if model.speed_range is not None or any(len(s.speeds) > 1 for s in model.supports):
+    if model.speed_range is not None or _table_span(model) is not None:
         return None
     from asymrotor_cli.analyses.band_screen import SCREENED_FAMILIES
 
@@ -205,10 +205,16 @@ def _standstill_scales(model: RotorModel) -> tuple[float, float, Any]:
 
 def analysis_speed_span(model: RotorModel) -> tuple[float, float]:
     """Speeds the model can be evaluated at [rad/s]: 0 (or its tables' common span) and up."""
+    tables = _table_span(model)
+    return (0.0, math.inf) if tables is None else tables
+
+
+def _table_span(model: RotorModel) -> tuple[float, float] | None:
+    """The span common to the supports' speed-coefficient tables [rad/s], None without tables."""
     tables = [s.speeds for s in model.supports if len(s.speeds) > 1]
-    if tables:
-        return max(t[0] for t in tables), min(t[-1] for t in tables)
-    return 0.0, math.inf
+    if not tables:
+        return None
+    return max(t[0] for t in tables), min(t[-1] for t in tables)
 
 
 def _second_natural_frequency(model: RotorModel) -> float:

@@ -48,8 +48,7 @@ class UndecidedInterval:
         )
 
 
-def verdict_certified(stable: bool | None, ranges: tuple["SpeedRange", ...],
-                      uncertified_speeds: tuple[float, ...], undecided: tuple[UndecidedInterval, ...]) -> bool:
+def verdict_certified(stable: bool | None, ranges: tuple["SpeedRange", ...], sweep: "SweepResult") -> bool:
     """Whether a verdict and its threshold are certified answers.
 
     Stable is certified only when every search was (``stable`` is True only
@@ -63,7 +62,8 @@ def verdict_certified(stable: bool | None, ranges: tuple["SpeedRange", ...],
     if stable is not False:
         return stable is True
     first = ranges[0].start
-    return all(s >= first for s in uncertified_speeds) and all(u.start >= first for u in undecided)
+    uncertified = (*sweep.uncertified_speeds, *sweep.incomplete_speeds)
+    return all(s >= first for s in uncertified) and all(u.start >= first for u in sweep.undecided)
 
 
 @dataclass(frozen=True)
@@ -204,8 +204,7 @@ class SweepResult:
     @property
     def verdict_certified(self) -> bool:
         """Whether :attr:`stable` and the start of the first unstable range are certified (:func:`verdict_certified`)."""
-        uncertified = tuple(self.uncertified_speeds) + self.incomplete_speeds
-        return verdict_certified(self.stable, self.unstable_ranges, uncertified, self.undecided)
+        return verdict_certified(self.stable, self.unstable_ranges, self)
 
     @property
     def incomplete_speeds(self) -> tuple[float, ...]:
@@ -366,14 +365,7 @@ class ThresholdResult:
         other speed was not; its threshold is certified when every search
         below it was.
         """
-        sweep = self.sweep
-        uncertified = tuple(sweep.uncertified_speeds) + sweep.incomplete_speeds
-        return verdict_certified(self.stable, self.unstable_ranges, uncertified, sweep.undecided)
-
-    @property
-    def uncertified_speeds(self) -> tuple[float, ...]:
-        """Every speed searched whose root search was not certified complete, sorted [rad/s]."""
-        return tuple(sorted(set(self.sweep.uncertified_speeds) | set(self.sweep.incomplete_speeds)))
+        return verdict_certified(self.stable, self.unstable_ranges, self.sweep)
 
 
 # --------------------------------------------------------------------------

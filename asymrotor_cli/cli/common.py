@@ -306,13 +306,18 @@ def report_incomplete(complete: bool, warnings: Sequence[str], accept: bool,
         for text in warnings:
             warn(text)
         return 0
-    shown = list(warnings)[:5]
+    _warn_first(warnings)
+    warn(consequence + ("" if accept else "; exit status 1 (use --accept-incomplete to accept)"))
+    return 0 if accept else EXIT_CHECK_FAILED
+
+
+def _warn_first(warnings: Sequence[str], count: int = 5) -> None:
+    """Print the first ``count`` warnings and how many more there are."""
+    shown = list(warnings)[:count]
     for text in shown:
         warn(text)
     if len(warnings) > len(shown):
         warn(f"... and {len(warnings) - len(shown)} more")
-    warn(consequence + ("" if accept else "; exit status 1 (use --accept-incomplete to accept)"))
-    return 0 if accept else EXIT_CHECK_FAILED
 
 
 def report_verdict(result: Any, warnings: Sequence[str], accept: bool) -> int:
@@ -343,11 +348,7 @@ def report_verdict(result: Any, warnings: Sequence[str], accept: bool) -> int:
             f"UNSTABLE is certain, but the threshold {threshold} is not: a search below it could not be "
             "certified, so the rotor may go unstable at a lower speed",
         )
-    shown = list(warnings)[:5]
-    for text in shown:
-        warn(text)
-    if len(warnings) > len(shown):
-        warn(f"... and {len(warnings) - len(shown)} more")
+    _warn_first(warnings)
     warn(f"UNSTABLE and the threshold {threshold} are certified (every search below it was); the searches "
          "named above were not, so another unstable range may be missing there")
     return 0

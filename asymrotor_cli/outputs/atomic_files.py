@@ -88,6 +88,8 @@ def _remove_quietly(path: str) -> None:
 LONGEST_SUFFIX = "-diameter-real-part.png"
 #: What staging adds to a name: ``.NAME.`` + 8 random characters + ``.tmp`` (:func:`_stage`).
 STAGING_EXTRA = len("..") + 8 + len(".tmp")
+#: Longest file name [bytes] where the file system cannot say (Linux, macOS, Windows: 255).
+DEFAULT_NAME_LIMIT = 255
 
 
 def check_writable_directory(directory: Path, inputs: Sequence[Path] = ()) -> None:
@@ -138,10 +140,6 @@ def check_writable_directory(directory: Path, inputs: Sequence[Path] = ()) -> No
                 f"rotor file {rotor.name}: its outputs would be named {rotor.stem}{LONGEST_SUFFIX} and so on, "
                 f"longer than the {limit} bytes a file name may have here; rename it"
             )
-
-
-#: Longest file name [bytes] where the file system cannot say (Linux, macOS, Windows: 255).
-DEFAULT_NAME_LIMIT = 255
 
 
 def _name_limit(directory: Path) -> int:

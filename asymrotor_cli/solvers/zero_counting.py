@@ -297,7 +297,7 @@ def multiple_zeros_near(system: TransferSystem, found: np.ndarray, candidates: l
             continue
         # the circle is clean: its zeros are all the zeros inside it, found ones included
         kept = out[np.abs(out - c) > radius]
-        inside = [complex(z) for z in zeros if (z.imag > 0 or z.imag == 0) and region.contains(complex(z))]
+        inside = [complex(z) for z in zeros if z.imag >= 0 and region.contains(complex(z))]
         out = np.concatenate([kept, np.array(inside, dtype=complex)])
     return out
 
@@ -320,7 +320,6 @@ def _clean_cluster(system: TransferSystem, centre: complex, group: int, radius: 
                 return zeros, radius
         radius *= 0.1
     return np.zeros(0, dtype=complex), 0.0
-
 
 
 def _moment_roots(unit: np.ndarray, weighted: np.ndarray, count: int) -> np.ndarray:
