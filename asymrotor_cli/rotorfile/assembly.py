@@ -201,7 +201,7 @@ def _check_scales(spec: RotorFileSpec, points: list[_Point], fields: list[Field]
     section_of = {spec.sections[o].label: o for o in owners}
     stiffnesses = []
     for field in fields:
-        path = ("sections", section_of.get(field.name, 0))
+        path = ("sections", section_of[field.name])  # a field is named by its section's label
         for plane, moment in (("xi", field.second_moment_xi), ("eta", field.second_moment_eta)):
             stiffnesses.append((field.elastic_modulus * moment / field.length**3, path,
                                 f"section {field.name!r} (E I / l^3 in its {plane} plane, N/m)"))
@@ -213,7 +213,12 @@ def _check_scales(spec: RotorFileSpec, points: list[_Point], fields: list[Field]
                 if isinstance(value, float) and value != 0.0:
                     stiffnesses.append((abs(value), (*base, key), f"support {support.name!r} {key} (N/m)"))
     given = {s.name: i for i, s in enumerate(spec.stations)}
-    masses = [(p.mass, ("stations", given.get(p.name, 0), "mass"), f"station {p.name!r} mass (kg)") for p in points]
+
+    def mass_path(name: str) -> tuple:
+        # a station inserted by max_field_length ("LABEL.k") holds only its section's lumped mass
+        return ("stations", given[name], "mass") if name in given else ("sections", section_of[name.rsplit(".", 1)[0]])
+
+    masses = [(p.mass, mass_path(p.name), f"station {p.name!r} mass (kg)") for p in points]
     problem = scale_problem(stiffnesses, masses)
     if problem is not None:
         path, message = problem
