@@ -49,6 +49,7 @@ _LAZY: dict[str, str] = {
     "diameter_scan": "asymrotor_cli.analyses.scans",
     "forced_response": "asymrotor_cli.analyses.response",
     "half_power": "asymrotor_cli.analyses.halfpower",
+    "mode_shapes": "asymrotor_cli.analyses.mode_shapes",
     # result objects
     "SpeedRange": "asymrotor_cli.analyses.sweep_results",
     "SweepPoint": "asymrotor_cli.analyses.sweep_results",
@@ -59,6 +60,8 @@ _LAZY: dict[str, str] = {
     "DiameterScanResult": "asymrotor_cli.analyses.scan_results",
     "ResponseResult": "asymrotor_cli.analyses.response_results",
     "HalfPowerResult": "asymrotor_cli.analyses.halfpower",
+    "ModeShape": "asymrotor_cli.analyses.mode_shapes",
+    "ModeShapeResult": "asymrotor_cli.analyses.mode_shapes",
     # errors and warnings
     "AsymrotorError": "asymrotor_cli.errors",
     "RotorFileError": "asymrotor_cli.errors",

@@ -82,6 +82,14 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "-2"], ["frequency factor"]),
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "nan"], ["frequency factor"]),
     (["eig", "missing.yaml", "--speed-rpm", "1000"], ["missing.yaml"]),
+    (["modes", R], ["--speed-rpm"]),
+    (["modes", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
+    (["modes", R, "--speed-rpm", "nan", "--out", OUT], ["--speed-rpm", "non-negative"]),
+    (["modes", R, "--speed-rpm", "1000", "--count", "0", "--out", OUT], ["--count", "between 1 and 50"]),
+    (["modes", R, "--speed-rpm", "1000", "--count", "51", "--out", OUT], ["--count", "between 1 and 50"]),
+    (["modes", R, "--speed-rpm", "1000", "--method", "floquet"], ["--method", "'floquet'", "one of"]),
+    (["modes", R, "--speed-rpm", "1000", "--frequency-factor", "0", "--out", OUT], ["frequency factor"]),
+    (["modes", "missing.yaml", "--speed-rpm", "1000", "--out", OUT], ["missing.yaml"]),
     # ---- schema
     (["schema", "extra"], ["extra"]),
     (["schema", "--out", OUT], ["--out"]),
@@ -263,6 +271,7 @@ def test_every_command_has_a_bad_option_case():
 VALID_ARGS = {
     "model": [R],
     "eig": [R, "--speed-rpm", "1000"],
+    "modes": [R, "--speed-rpm", "1000", "--out", OUT],
     "schema": [],
     "sweep": [R, "--out", OUT],
     "threshold": [R, "--out", OUT],
@@ -322,13 +331,13 @@ def test_a_value_that_does_not_parse_is_echoed_with_what_was_expected(workdir, c
 
 def test_the_valid_arguments_are_valid(workdir, monkeypatch):
     """Control for the test above: without the bad option every command gets past parsing."""
-    from asymrotor_cli.cli import diameter_scan, inspection, response, stability
+    from asymrotor_cli.cli import diameter_scan, inspection, modes, response, stability
     from asymrotor_cli.errors import OptionError
 
     def stop(path):  # reading the rotor file means the options parsed; stop there
         raise OptionError("options parsed")
 
-    for command_module in (inspection, stability, diameter_scan, response):
+    for command_module in (inspection, modes, stability, diameter_scan, response):
         monkeypatch.setattr(command_module, "read_rotor", stop)
     for command, args in VALID_ARGS.items():
         result = CliRunner().invoke(app, [command, *args])

@@ -314,6 +314,11 @@ def _expected_outputs(segment: str) -> list[str]:
     elif command == "diameter-scan":
         files = [f"{stem}-diameter-scan.csv"] + (
             [f"{stem}-diameter-peak.png", f"{stem}-diameter-real-part.png"] if plots else [])
+    elif command == "modes":
+        label = f"{float(_option(rest, '--speed-rpm', '0')):.10g}rpm"
+        count = int(_option(rest, "--count", "4"))
+        files = [f"{stem}-modes-{label}.csv"] + (
+            [f"{stem}-mode{k}-{label}.png" for k in range(1, count + 1)] if plots else [])
     elif command == "response":
         files = [f"{stem}-response.csv"] + (
             [f"{stem}-response.png", f"{stem}-response-2x.png", f"{stem}-orbit.png"] if plots else [])

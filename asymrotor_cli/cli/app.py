@@ -146,9 +146,17 @@ def _main_options(
 
 
 # the commands, in the order ``asymrotor --help`` lists them
-from asymrotor_cli.cli import diameter_scan, halfpower, inspection, response, stability  # noqa: E402
+from asymrotor_cli.cli import (  # noqa: E402
+    diameter_scan,
+    halfpower,
+    inspection,
+    modes,
+    response,
+    stability,
+)
 
 inspection.register(app)  # model, eig, schema
+modes.register(app)  # modes
 stability.register(app)  # sweep, threshold
 diameter_scan.register(app)  # diameter-scan
 response.register(app)  # response

@@ -37,6 +37,8 @@ __all__ = [
     "threshold_csv",
     "diameter_scan_csv",
     "parameter_csv",
+    "MODE_SHAPE_COLUMNS",
+    "mode_shapes_csv",
 ]
 
 SWEEP_COLUMNS = (
@@ -89,6 +91,21 @@ DIAMETER_SCAN_COLUMNS = (
     "complete",
 )
 PARAMETER_COLUMNS = ("value_si", "value", "peak_real_per_s", "peak_speed_rpm")
+MODE_SHAPE_COLUMNS = (
+    "mode",
+    "whirl_frequency_hz",
+    "whirl",
+    "log_decrement",
+    "real_per_s",
+    "imag_rotating_rad_per_s",
+    "station",
+    "z_m",
+    "xi_amplitude",
+    "xi_phase_deg",
+    "eta_amplitude",
+    "eta_phase_deg",
+    "forward_share",
+)
 
 
 def _cell(value: Any) -> str:
@@ -304,3 +321,42 @@ def parameter_csv(result: Any, source: RotorSource, method: str, unit: str, scal
         for v, peak, speed in zip(result.values, result.peak_reals, result.peak_speeds)
     )
     return _table(header, PARAMETER_COLUMNS, rows)
+
+
+def mode_shapes_csv(result: Any, source: RotorSource) -> str:
+    """The mode-shape table: one row per mode and station, least stable mode first.
+
+    Parameters
+    ----------
+    result : ModeShapeResult
+        The modes at one speed.
+    source : RotorSource
+        The rotor file.
+    """
+    root_set = result.root_set
+    header = header_lines(
+        "modes",
+        source,
+        result.method,
+        [result.speed],
+        [
+            f"modes: the {len(result.modes)} least stable of {len(root_set.roots)} roots (smallest log decrement "
+            f"first; neutral roots count as 0, then lowest frequency); search region |Im S| <= "
+            f"{format_float(root_set.region.max_imag)} rad/s",
+            "xi, eta: rotor-fixed axes turning with the shaft (a section's principal axis 1 lies at its "
+            "principal angle from xi); motion xi(t) = amplitude cos(omega' t + phase) exp(real t), likewise eta",
+            "normalised: the largest amplitude is 1 with phase 0; forward_share: share of the station's "
+            "fixed-frame motion whirling forward",
+            *warning_lines(result.warnings, result.complete),
+        ],
+    )
+    rows = []
+    stations = result.model.stations
+    for number, mode in enumerate(result.modes, start=1):
+        root = mode.root
+        for station, amplitude, phase, share in zip(stations, mode.amplitudes, mode.phases_deg,
+                                                    mode.forward_shares):
+            rows.append([number, root.whirl_frequency_hz, root.whirl, root.log_decrement, root.real_per_s,
+                         root.imag_rotating_rad_per_s, station.name, station.axial_position, float(amplitude[0]),
+                         float(phase[0]), float(amplitude[1]), float(phase[1]), float(share)])
+    return _table(header, MODE_SHAPE_COLUMNS, rows)

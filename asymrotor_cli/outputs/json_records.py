@@ -30,6 +30,7 @@ __all__ = [
     "parameter_record",
     "diameter_scan_record",
     "model_record",
+    "mode_shapes_record",
     "to_json",
 ]
 
@@ -271,6 +272,38 @@ def model_record(model: Any, speed: float) -> dict[str, Any]:
             for s in model.supports
         ],
     }
+
+
+def mode_shapes_record(result: Any) -> dict[str, Any]:
+    """The least stable modes at one speed with their shapes, for ``modes --json``.
+
+    Each mode: its root (:func:`root_record`) and, per station, the
+    normalised amplitudes and phases [deg] in the rotor-fixed xi and eta
+    planes, the slopes' amplitudes [rad per metre of the largest
+    translation] and the forward share.
+    """
+    record = eig_record(result.root_set)
+    del record["roots"]
+    record["root_count"] = len(result.root_set.roots)
+    modes = []
+    for mode in result.modes:
+        stations = []
+        for station, amplitude, phase, slope, share in zip(result.model.stations, mode.amplitudes,
+                                                           mode.phases_deg, mode.slopes, mode.forward_shares):
+            stations.append({
+                "name": station.name,
+                "z_m": float(station.axial_position),
+                "xi_amplitude": float(amplitude[0]),
+                "xi_phase_deg": float(phase[0]),
+                "eta_amplitude": float(amplitude[1]),
+                "eta_phase_deg": float(phase[1]),
+                "xi_slope_amplitude_per_m": float(abs(slope[0])),
+                "eta_slope_amplitude_per_m": float(abs(slope[1])),
+                "forward_share": _finite(share),
+            })
+        modes.append({**root_record(mode.root), "stations": stations})
+    record["modes"] = modes
+    return record
 
 
 def to_json(data: Any) -> str:
