@@ -202,7 +202,7 @@ def test_sweep_writes_table_and_plots(runner, rotors, tmp_path):
     out = tmp_path / "out"
     result = run(runner, "sweep", rotors / "bones.yaml", "--out", out)
     assert result.exit_code == 0, result.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["bones-campbell.png", "bones-real-part.png", "bones-sweep.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["bones-campbell.png", "bones-log-decrement.png", "bones-real-part.png", "bones-sweep.csv"]
     for png in ("bones-campbell.png", "bones-real-part.png"):
         data = (out / png).read_bytes()
         assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 10_000
@@ -286,7 +286,7 @@ def test_error_while_plotting_leaves_no_file(runner, rotors, tmp_path, monkeypat
     def broken(*args, **kwargs):
         raise AsymrotorError("plotting failed on purpose")
 
-    monkeypatch.setattr(plots, "campbell_png", broken)
+    monkeypatch.setattr(plots, "real_part_png", broken)
     result = run(runner, "sweep", rotors / "bones.yaml", "--out", tmp_path / "out")
     assert_one_line_error(result, "plotting failed on purpose")
     assert not (tmp_path / "out").exists()

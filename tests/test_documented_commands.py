@@ -306,7 +306,8 @@ def _expected_outputs(segment: str) -> list[str]:
     rotors = [a for a in rest if a.endswith((".yaml", ".yml"))]
     stem = Path(rotors[0]).stem if rotors else ""
     if command == "sweep":
-        files = [f"{stem}-sweep.csv"] + ([f"{stem}-real-part.png", f"{stem}-campbell.png"] if plots else [])
+        files = [f"{stem}-sweep.csv"] + (
+            [f"{stem}-real-part.png", f"{stem}-campbell.png", f"{stem}-log-decrement.png"] if plots else [])
     elif command == "threshold" and "--param" in rest:
         files = [f"{stem}-param.csv"] + ([f"{stem}-param.png"] if plots else [])
     elif command == "threshold":

@@ -78,7 +78,7 @@ WRITERS: dict[str, list[str]] = {
 }
 #: What each writes into --out for a rotor file ``r.yaml`` (with plots).
 WRITTEN: dict[str, set[str]] = {
-    "sweep": {"r-sweep.csv", "r-real-part.png", "r-campbell.png"},
+    "sweep": {"r-sweep.csv", "r-real-part.png", "r-campbell.png", "r-log-decrement.png"},
     "threshold": {"threshold.csv"},
     "param": {"r-param.csv", "r-param.png"},
     "diameter-scan": {"r-diameter-scan.csv", "r-diameter-peak.png", "r-diameter-real-part.png"},

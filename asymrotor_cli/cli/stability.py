@@ -67,8 +67,8 @@ def sweep(
 ) -> None:
     """Roots over a speed range, tracked into modes: CSV table, Fig. 5 and Campbell plots.
 
-    Writes OUT/<stem>-sweep.csv, OUT/<stem>-real-part.png and
-    OUT/<stem>-campbell.png.
+    Writes OUT/<stem>-sweep.csv, OUT/<stem>-real-part.png,
+    OUT/<stem>-campbell.png and OUT/<stem>-log-decrement.png.
     """
     with user_errors():
         check_speed_options(from_rpm, to_rpm, count)
@@ -81,16 +81,21 @@ def sweep(
         with progress_bar(f"sweep {rotor.name}", quiet) as progress:
             result = stability.sweep(rotor_model, speeds, method=method.value,
                                     frequency_factor=frequency_factor, progress=progress)
+        from asymrotor_cli.analyses.campbell import campbell_data
+
+        campbell = campbell_data(result)
         stem = rotor.stem
         files: dict[Path, bytes | str] = {out / f"{stem}-sweep.csv": csv_tables.sweep_csv(result, rotor_source(document))}
         if not no_plot:
-            from asymrotor_cli.outputs import plots
+            from asymrotor_cli.outputs import campbell_plots, plots
 
             title = f"{rotor_model.name or stem}: "
             files[out / f"{stem}-real-part.png"] = plots.real_part_png(result, title=title + "real part of the roots")
-            files[out / f"{stem}-campbell.png"] = plots.campbell_png(result, title=title + "Campbell diagram")
+            files[out / f"{stem}-campbell.png"] = campbell_plots.campbell_png(campbell, title=title + "Campbell diagram")
+            files[out / f"{stem}-log-decrement.png"] = campbell_plots.log_decrement_png(
+                campbell, title=title + "log decrement of the modes")
         written = atomic_files.write_files(files)
-        echo(_sweep_summary(rotor, result, written, _range_basis(rotor_model, to_rpm)), quiet)
+        echo(_sweep_summary(rotor, result, written, _range_basis(rotor_model, to_rpm), campbell), quiet)
         status = report_verdict(result, result.warnings, accept_incomplete)
     if status:
         raise typer.Exit(status)
@@ -112,7 +117,19 @@ def _range_basis(rotor_model: Any, to_rpm: float | None) -> str | None:
     return text or None
 
 
-def _sweep_summary(rotor: Path, result: Any, written: Sequence[Path], basis: str | None = None) -> str:
+def _critical_text(campbell: Any) -> str | None:
+    """The forward-whirl critical speeds (1x, 2x) of the Campbell diagram, in one line, or None."""
+    forward = [c for c in campbell.critical_speeds if c.whirl == "forward"]
+    if not forward:
+        return None
+    shown = [f"{c.order}x {number_text(c.speed_rpm, '.6g')} rpm (mode {c.mode}"
+             + ("" if c.event == "crosses" else f", {c.event}") + ")" for c in forward[:8]]
+    more = f", and {len(forward) - 8} more" if len(forward) > 8 else ""
+    return ("critical speeds (forward whirl meeting the 1x or 2x line, to the grid): " + ", ".join(shown) + more)
+
+
+def _sweep_summary(rotor: Path, result: Any, written: Sequence[Path], basis: str | None = None,
+                   campbell: Any = None) -> str:
     speeds = result.speeds
     lines = [
         f"{rotor.name}: {len(speeds)} speeds from {rpm_text(speeds[0])} to {rpm_text(speeds[-1])}, "
@@ -138,6 +155,9 @@ def _sweep_summary(rotor: Path, result: Any, written: Sequence[Path], basis: str
         if between:
             value, speed = max(between)
             lines.append(f"  largest real part between grid speeds: {number_text(value, '.6g')} 1/s at {rpm_text(speed)}")
+    critical = None if campbell is None else _critical_text(campbell)
+    if critical is not None:
+        lines.append(f"  {critical}")
     lines.extend(f"  wrote {path}" for path in written)
     return "\n".join(lines)
 

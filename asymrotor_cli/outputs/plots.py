@@ -1,4 +1,4 @@
-"""PNG plots of sweeps, thresholds and scans (with response_plots, the only modules that import matplotlib).
+"""PNG plots of sweeps' real parts, thresholds and scans (the Campbell diagram: campbell_plots).
 
 Each function takes a result object from :mod:`asymrotor_cli.analyses` and
 returns the PNG file's bytes, for :func:`asymrotor_cli.outputs.atomic_files.write_files` to
@@ -25,12 +25,10 @@ from asymrotor_cli.outputs.plot_setup import prepare
 prepare()  # before matplotlib is imported: its configuration folder
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.colors import TwoSlopeNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = [
     "real_part_png",
-    "campbell_png",
     "diameter_peak_png",
     "diameter_family_png",
     "parameter_png",
@@ -123,56 +121,6 @@ def _mode_curves(sweep: Any) -> dict[int, tuple[list[float], list[float]]]:
         x.append(speed * RPM_PER_RAD_S)
         y.append(root.real_per_s)
     return curves
-
-
-def campbell_png(sweep: Any, title: str = "") -> bytes:
-    """Campbell diagram: fixed-frame whirl frequencies against speed, coloured by log decrement.
-
-    Forward whirl is drawn as circles, backward as triangles; the 1x line
-    marks synchronous whirl.  The colour scale is centred on zero log
-    decrement (red: unstable) and clipped to the bulk of the values.
-
-    Parameters
-    ----------
-    sweep : SweepResult
-        Tracked roots over speed.
-    title : str
-        Figure title.
-    """
-    figure, axes = _new_figure()
-    rows = sweep.mode_rows()
-    rpm = np.array([s * RPM_PER_RAD_S for s, _, _ in rows])
-    frequency = np.array([r.whirl_frequency_hz for _, _, r in rows])
-    decrement = np.array([r.log_decrement for _, _, r in rows])
-    forward = np.array([r.whirl == "forward" for _, _, r in rows], dtype=bool)
-    norm = _decrement_norm(decrement)
-    shown = np.clip(np.nan_to_num(decrement, nan=0.0), norm.vmin, norm.vmax)
-    artist = None
-    for mask, marker, label in ((forward, "o", "forward"), (~forward, "v", "backward")):
-        if mask.any():
-            artist = axes.scatter(
-                rpm[mask], frequency[mask], c=shown[mask], cmap="RdYlBu", norm=norm,
-                marker=marker, s=16, label=f"{label} whirl", edgecolors="0.25", linewidths=0.3,
-            )
-    speeds_rpm = sweep.speeds_rpm
-    axes.plot(speeds_rpm, speeds_rpm / 60.0, color="black", lw=1.0, ls="--", label="1x")
-    if artist is not None:
-        figure.colorbar(artist, ax=axes, label="log decrement [-]")
-    axes.set_xlim(speeds_rpm[0], speeds_rpm[-1])
-    axes.set_ylim(bottom=0.0)
-    axes.set_xlabel("running speed [rpm]")
-    axes.set_ylabel("whirl frequency, fixed frame [Hz]")
-    axes.set_title(title or "Campbell diagram")
-    axes.legend(loc="upper left", fontsize="small")
-    axes.grid(True, alpha=0.3)
-    return _png(figure)
-
-
-def _decrement_norm(decrement: np.ndarray) -> TwoSlopeNorm:
-    finite = np.abs(decrement[np.isfinite(decrement)])
-    bound = float(np.percentile(finite, 95)) if finite.size else 1.0
-    bound = max(bound, 1e-3)
-    return TwoSlopeNorm(vcenter=0.0, vmin=-bound, vmax=bound)
 
 
 def diameter_peak_png(scan: Any, title: str = "") -> bytes:
