@@ -50,6 +50,10 @@ _LAZY: dict[str, str] = {
     "forced_response": "asymrotor_cli.analyses.response",
     "half_power": "asymrotor_cli.analyses.halfpower",
     "mode_shapes": "asymrotor_cli.analyses.mode_shapes",
+    "campbell_data": "asymrotor_cli.analyses.campbell",
+    "undamped_critical_speeds": "asymrotor_cli.analyses.undamped_criticals",
+    "critical_speed_map": "asymrotor_cli.analyses.undamped_criticals",
+    "critical_speed_table": "asymrotor_cli.analyses.critical_speeds",
     # result objects
     "SpeedRange": "asymrotor_cli.analyses.sweep_results",
     "SweepPoint": "asymrotor_cli.analyses.sweep_results",
@@ -62,6 +66,11 @@ _LAZY: dict[str, str] = {
     "HalfPowerResult": "asymrotor_cli.analyses.halfpower",
     "ModeShape": "asymrotor_cli.analyses.mode_shapes",
     "ModeShapeResult": "asymrotor_cli.analyses.mode_shapes",
+    "CampbellData": "asymrotor_cli.analyses.campbell",
+    "UndampedCritical": "asymrotor_cli.analyses.undamped_criticals",
+    "CriticalSpeedMap": "asymrotor_cli.analyses.undamped_criticals",
+    "CriticalSpeed": "asymrotor_cli.analyses.critical_speeds",
+    "CriticalSpeedTable": "asymrotor_cli.analyses.critical_speeds",
     # errors and warnings
     "AsymrotorError": "asymrotor_cli.errors",
     "RotorFileError": "asymrotor_cli.errors",

@@ -82,6 +82,13 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "-2"], ["frequency factor"]),
     (["eig", R, "--speed-rpm", "1000", "--frequency-factor", "nan"], ["frequency factor"]),
     (["eig", "missing.yaml", "--speed-rpm", "1000"], ["missing.yaml"]),
+    (["critical", R, "--min-operating-rpm", "3000", "--out", OUT], ["--max-operating-rpm"]),
+    (["critical", R, "--min-operating-rpm", "3000", "--max-operating-rpm", "2000", "--out", OUT],
+     ["--max-operating-rpm", "must not be below"]),
+    (["critical", R, "--min-operating-rpm", "-1", "--max-operating-rpm", "2000", "--out", OUT],
+     ["--min-operating-rpm", "non-negative"]),
+    (["critical", R, "--from-rpm", "5000", "--to-rpm", "4000", "--out", OUT], ["--to-rpm"]),
+    (["critical", "missing.yaml", "--out", OUT], ["missing.yaml"]),
     (["modes", R], ["--speed-rpm"]),
     (["modes", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
     (["modes", R, "--speed-rpm", "nan", "--out", OUT], ["--speed-rpm", "non-negative"]),
@@ -272,6 +279,7 @@ VALID_ARGS = {
     "model": [R],
     "eig": [R, "--speed-rpm", "1000"],
     "modes": [R, "--speed-rpm", "1000", "--out", OUT],
+    "critical": [R, "--out", OUT],
     "schema": [],
     "sweep": [R, "--out", OUT],
     "threshold": [R, "--out", OUT],
@@ -331,13 +339,20 @@ def test_a_value_that_does_not_parse_is_echoed_with_what_was_expected(workdir, c
 
 def test_the_valid_arguments_are_valid(workdir, monkeypatch):
     """Control for the test above: without the bad option every command gets past parsing."""
-    from asymrotor_cli.cli import diameter_scan, inspection, modes, response, stability
+    from asymrotor_cli.cli import (
+        critical,
+        diameter_scan,
+        inspection,
+        modes,
+        response,
+        stability,
+    )
     from asymrotor_cli.errors import OptionError
 
     def stop(path):  # reading the rotor file means the options parsed; stop there
         raise OptionError("options parsed")
 
-    for command_module in (inspection, modes, stability, diameter_scan, response):
+    for command_module in (inspection, modes, critical, stability, diameter_scan, response):
         monkeypatch.setattr(command_module, "read_rotor", stop)
     for command, args in VALID_ARGS.items():
         result = CliRunner().invoke(app, [command, *args])

@@ -315,6 +315,9 @@ def _expected_outputs(segment: str) -> list[str]:
     elif command == "diameter-scan":
         files = [f"{stem}-diameter-scan.csv"] + (
             [f"{stem}-diameter-peak.png", f"{stem}-diameter-real-part.png"] if plots else [])
+    elif command == "critical":
+        files = [f"{stem}-critical-speeds.csv", f"{stem}-critical-map.csv"] + (
+            [f"{stem}-critical-map.png"] if plots else [])
     elif command == "modes":
         label = f"{float(_option(rest, '--speed-rpm', '0')):.10g}rpm"
         count = int(_option(rest, "--count", "4"))

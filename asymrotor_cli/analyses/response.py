@@ -82,6 +82,8 @@ __all__ = [
     "response_at",
     "forced_response",
     "orbit",
+    "solve_steady",
+    "steady_flags",
 ]
 
 #: Standard acceleration of gravity [m/s^2] (CGPM 1901).
@@ -209,7 +211,7 @@ def gravity_load(model: RotorModel, gravity: float = STANDARD_GRAVITY) -> np.nda
 # --------------------------------------------------------------------------
 
 
-def _solve_steady(matrix: np.ndarray, load: np.ndarray) -> np.ndarray:
+def solve_steady(matrix: np.ndarray, load: np.ndarray) -> np.ndarray:
     """Solve ``matrix q = load``; infinite where the matrix is singular.
 
     DOFs on which nothing at all acts (zero row and column, e.g. the slopes
@@ -271,7 +273,7 @@ def unbalance_response(
         in the sense of rotation) of the high spot.
     """
     _, _, stiffness = matrices if matrices is not None else _matrices(model, speed)
-    q = _solve_steady(stiffness, unbalance_load(model, speed, unbalances))
+    q = solve_steady(stiffness, unbalance_load(model, speed, unbalances))
     xi, eta = _translations(q)
     return xi + 1j * eta
 
@@ -305,7 +307,7 @@ def gravity_response(
     """
     mass, damping, stiffness = matrices if matrices is not None else _matrices(model, speed)
     s = -1j * speed
-    q = _solve_steady(s * s * mass + s * damping + stiffness, gravity_load(model, gravity))
+    q = solve_steady(s * s * mass + s * damping + stiffness, gravity_load(model, gravity))
     x, y = _translations(q)
     sag, twice = 0.5 * (x + 1j * y), 0.5 * np.conj(x - 1j * y)
     return _round_off_to_zero(sag, twice)
@@ -414,6 +416,7 @@ def forced_response(
     method: str = "tmm",
     frequency_factor: float | None = None,
     progress: Any = None,
+    stability: Any = None,
 ) -> ResponseResult:
     """Steady unbalance (1x) and gravity (0x, 2x) response over a speed grid.
 
@@ -437,6 +440,9 @@ def forced_response(
         :func:`asymrotor_cli.analyses.stability.threshold`).
     progress : callable or None
         ``progress(done, total)`` during the stability check.
+    stability : ThresholdResult or None
+        The stability check of this model on exactly these speeds, when the
+        caller has it already (several responses of one rotor); None runs it.
 
     Returns
     -------
@@ -449,9 +455,12 @@ def forced_response(
     grid = np.asarray(speeds, dtype=float).ravel()
     chosen = model.unbalances if unbalances is None else tuple(unbalances)
     reported = default_stations(model) if stations is None else tuple(stations)
-    stability = threshold(model, grid, method=method, frequency_factor=frequency_factor,
-                          progress=progress)
-    steady = _steady_flags(grid, stability)
+    if stability is None:
+        stability = threshold(model, grid, method=method, frequency_factor=frequency_factor,
+                              progress=progress)
+    elif not np.array_equal(np.asarray(stability.sweep.speeds, dtype=float), grid):
+        raise OptionError("the stability check given was computed on other speeds than the response")
+    steady = steady_flags(grid, stability)
     shape = (grid.size, len(reported))
     synchronous, sag, twice = (np.full(shape, np.nan, dtype=complex) for _ in range(3))
     spectra: list[Any] = [None] * grid.size
@@ -502,7 +511,7 @@ def _spectrum_fields(spectra: Sequence[Any], reported: Sequence[int]) -> dict[st
                 harmonics=tuple(None if s is None else s.harmonics for s in spectra), warnings=notes)
 
 
-def _steady_flags(grid: np.ndarray, stability: Any) -> tuple[bool | None, ...]:
+def steady_flags(grid: np.ndarray, stability: Any) -> tuple[bool | None, ...]:
     """Steady state at each grid speed: False if unstable, None if unknown."""
     tolerance = stability.sweep.real_tolerance
     flags: list[bool | None] = []

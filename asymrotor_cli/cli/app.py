@@ -147,6 +147,7 @@ def _main_options(
 
 # the commands, in the order ``asymrotor --help`` lists them
 from asymrotor_cli.cli import (  # noqa: E402
+    critical,
     diameter_scan,
     halfpower,
     inspection,
@@ -159,6 +160,7 @@ inspection.register(app)  # model, eig, schema
 modes.register(app)  # modes
 stability.register(app)  # sweep, threshold
 diameter_scan.register(app)  # diameter-scan
+critical.register(app)  # critical
 response.register(app)  # response
 halfpower.register(app)  # halfpower
 

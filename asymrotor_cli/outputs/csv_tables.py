@@ -39,6 +39,9 @@ __all__ = [
     "parameter_csv",
     "MODE_SHAPE_COLUMNS",
     "mode_shapes_csv",
+    "CRITICAL_SPEED_COLUMNS",
+    "critical_speeds_csv",
+    "critical_map_csv",
 ]
 
 SWEEP_COLUMNS = (
@@ -91,6 +94,21 @@ DIAMETER_SCAN_COLUMNS = (
     "complete",
 )
 PARAMETER_COLUMNS = ("value_si", "value", "peak_real_per_s", "peak_speed_rpm")
+CRITICAL_SPEED_COLUMNS = (
+    "order",
+    "undamped_rpm",
+    "multiplicity",
+    "excitation_station",
+    "damped_rpm",
+    "amplification_factor",
+    "half_power_low_rpm",
+    "half_power_high_rpm",
+    "peak_amplitude_m",
+    "required_margin_percent",
+    "actual_margin_percent",
+    "meets_api_617",
+    "note",
+)
 MODE_SHAPE_COLUMNS = (
     "mode",
     "whirl_frequency_hz",
@@ -360,3 +378,87 @@ def mode_shapes_csv(result: Any, source: RotorSource) -> str:
                          root.imag_rotating_rad_per_s, station.name, station.axial_position, float(amplitude[0]),
                          float(phase[0]), float(amplitude[1]), float(phase[1]), float(share)])
     return _table(header, MODE_SHAPE_COLUMNS, rows)
+
+
+def critical_speeds_csv(table: Any, source: RotorSource) -> str:
+    """The critical-speed table: one row per undamped critical speed in the range, by speed.
+
+    Parameters
+    ----------
+    table : CriticalSpeedTable
+        The critical speeds.
+    source : RotorSource
+        The rotor file.
+    """
+    from asymrotor_cli.analyses.critical_speeds import TEST_UNBALANCE
+
+    operating = table.operating_range
+    header = header_lines(
+        "critical",
+        source,
+        None,
+        None,
+        [
+            f"speed range: {format_float(table.speed_range[0] * RPM_PER_RAD_S)} to "
+            f"{format_float(table.speed_range[1] * RPM_PER_RAD_S)} rpm",
+            "operating range: " + ("not given (no separation margins)" if operating is None else
+                                   f"{format_float(operating[0] * RPM_PER_RAD_S)} to "
+                                   f"{format_float(operating[1] * RPM_PER_RAD_S)} rpm"),
+            "undamped: supports reduced to their direct stiffness (no damping, no cross-coupling); order 1: "
+            "forward whirl at the running speed, order 2: at twice it (gravity on an asymmetric shaft)",
+            f"damped: peak of the 1x response to {format_float(TEST_UNBALANCE)} kg m of unbalance at the "
+            "excitation station (where the undamped mode moves most), or of the 2x response to the rotor's "
+            "weight, read there; amplification_factor = damped / (half_power_high - half_power_low) (API 684)",
+            "required_margin_percent (API 617): none for AF < 2.5; below the operating range "
+            "min(16, 17 (1 - 1/(AF - 1.5))), above it min(26, 10 + 17 (1 - 1/(AF - 1.5)))",
+        ],
+    )
+    rows = (
+        (
+            row.undamped.order,
+            row.undamped.speed_rpm,
+            row.undamped.multiplicity,
+            row.excitation_station,
+            in_rpm(row.peak_speed),
+            row.amplification_factor,
+            None if row.half_power_speeds is None else row.half_power_speeds[0] * RPM_PER_RAD_S,
+            None if row.half_power_speeds is None else row.half_power_speeds[1] * RPM_PER_RAD_S,
+            row.peak_amplitude,
+            row.required_margin,
+            row.actual_margin,
+            row.meets_margin,
+            row.note,
+        )
+        for row in table.rows
+    )
+    return _table(header, CRITICAL_SPEED_COLUMNS, rows)
+
+
+def critical_map_csv(result: Any, source: RotorSource) -> str:
+    """The undamped critical-speed map: one row per support stiffness, the critical speeds by speed.
+
+    Parameters
+    ----------
+    result : CriticalSpeedMap
+        The map.
+    source : RotorSource
+        The rotor file.
+    """
+    header = header_lines(
+        "critical --map",
+        source,
+        None,
+        None,
+        [
+            "every support's direct stiffness set to support_stiffness_N_per_m (angular stiffness kept; no "
+            "damping, no cross-coupling); undamped 1x critical speeds up to "
+            f"{format_float(result.top_speed * RPM_PER_RAD_S)} rpm, by speed",
+            "supports' own stiffness [N/m]: " + ", ".join(f"{name} {format_float(k)}" for name, k in result.bundled),
+        ],
+    )
+    columns = ("support_stiffness_N_per_m", *(f"critical_{k + 1}_rpm" for k in range(result.speeds.shape[1])))
+    rows = (
+        (float(k), *(None if not math.isfinite(v) else float(v) * RPM_PER_RAD_S for v in row))
+        for k, row in zip(result.stiffnesses, result.speeds)
+    )
+    return _table(header, columns, rows)

@@ -31,6 +31,7 @@ __all__ = [
     "diameter_scan_record",
     "model_record",
     "mode_shapes_record",
+    "critical_speeds_record",
     "to_json",
 ]
 
@@ -304,6 +305,35 @@ def mode_shapes_record(result: Any) -> dict[str, Any]:
         modes.append({**root_record(mode.root), "stations": stations})
     record["modes"] = modes
     return record
+
+
+def critical_speeds_record(table: Any) -> dict[str, Any]:
+    """The critical-speed table, for ``critical --json`` (speeds in rpm, margins in per cent)."""
+    operating = table.operating_range
+    rows = []
+    for row in table.rows:
+        half = row.half_power_speeds
+        rows.append({
+            "order": row.undamped.order,
+            "undamped_rpm": row.undamped.speed_rpm,
+            "multiplicity": row.undamped.multiplicity,
+            "excitation_station": row.excitation_station,
+            "damped_rpm": None if row.peak_speed is None else row.peak_speed * RPM_PER_RAD_S,
+            "amplification_factor": _finite(row.amplification_factor),
+            "half_power_rpm": None if half is None else [half[0] * RPM_PER_RAD_S, half[1] * RPM_PER_RAD_S],
+            "peak_amplitude_m": _finite(row.peak_amplitude),
+            "required_margin_percent": _finite(row.required_margin),
+            "actual_margin_percent": _finite(row.actual_margin),
+            "meets_api_617": row.meets_margin,
+            "note": row.note,
+        })
+    return {
+        "speed_range_rpm": [table.speed_range[0] * RPM_PER_RAD_S, table.speed_range[1] * RPM_PER_RAD_S],
+        "operating_range_rpm": None if operating is None else [operating[0] * RPM_PER_RAD_S,
+                                                               operating[1] * RPM_PER_RAD_S],
+        "orders": list(table.orders),
+        "critical_speeds": rows,
+    }
 
 
 def to_json(data: Any) -> str:

@@ -27,6 +27,8 @@ with ``q = q* e^{S t}`` the quadratic eigenproblem ``(S^2 M + S C + K) q* = 0``.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from asymrotor_cli.model.rotor import Field, RotorModel
@@ -85,6 +87,7 @@ def beam_plane_stiffness(
     )
 
 
+@lru_cache(maxsize=4096)
 def field_stiffness(field: Field) -> np.ndarray:
     """Stiffness of one field in rotor-fixed axes.
 
@@ -111,7 +114,9 @@ def field_stiffness(field: Field) -> np.ndarray:
         )
     c, s = np.cos(field.principal_angle), np.sin(field.principal_angle)
     transform = np.kron(np.eye(4), np.array([[c, -s], [s, c]]))  # q = T p
-    return transform @ principal @ transform.T
+    stiffness = transform @ principal @ transform.T
+    stiffness.setflags(write=False)  # cached: one field, one matrix (a response rebuilds K at every speed)
+    return stiffness
 
 
 def shaft_stiffness(model: RotorModel) -> np.ndarray:
