@@ -54,6 +54,7 @@ _LAZY: dict[str, str] = {
     "undamped_critical_speeds": "asymrotor_cli.analyses.undamped_criticals",
     "critical_speed_map": "asymrotor_cli.analyses.undamped_criticals",
     "critical_speed_table": "asymrotor_cli.analyses.critical_speeds",
+    "stability_map": "asymrotor_cli.analyses.stability_map",
     # result objects
     "SpeedRange": "asymrotor_cli.analyses.sweep_results",
     "SweepPoint": "asymrotor_cli.analyses.sweep_results",
@@ -71,6 +72,7 @@ _LAZY: dict[str, str] = {
     "CriticalSpeedMap": "asymrotor_cli.analyses.undamped_criticals",
     "CriticalSpeed": "asymrotor_cli.analyses.critical_speeds",
     "CriticalSpeedTable": "asymrotor_cli.analyses.critical_speeds",
+    "StabilityMapResult": "asymrotor_cli.analyses.stability_map",
     # errors and warnings
     "AsymrotorError": "asymrotor_cli.errors",
     "RotorFileError": "asymrotor_cli.errors",

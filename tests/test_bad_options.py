@@ -60,6 +60,9 @@ CURVE_CSV = "speed_rpm,amplitude_m\n1000,1e-6\n2000,3e-6\n3000,1e-5\n4000,3e-6\n
 R = "rotor.yaml"  # placeholder for the valid rotor file
 C = "curve.csv"  # placeholder for the valid curve file
 OUT = "out"  # placeholder for the --out directory (must not appear)
+#: valid axes of ``map`` on the test rotor (x: the damper, y: the left bearing's stiffness)
+MAP_AXES = ["--x", "supports.damper.damping", "--x-from", "100 N*s/m", "--x-to", "900 N*s/m",
+            "--y", "supports.brg_left.stiffness", "--y-from", "1e8 N/m", "--y-to", "1e9 N/m"]
 
 # (command line, fragments the one error line must contain)
 CASES: list[tuple[list[str], list[str]]] = [
@@ -89,6 +92,12 @@ CASES: list[tuple[list[str], list[str]]] = [
      ["--min-operating-rpm", "non-negative"]),
     (["critical", R, "--from-rpm", "5000", "--to-rpm", "4000", "--out", OUT], ["--to-rpm"]),
     (["critical", "missing.yaml", "--out", OUT], ["missing.yaml"]),
+    (["map", R, "--x", "supports.damper.damping", "--x-from", "1 N*s/m", "--x-to", "2 N*s/m", "--y-from", "1 N/m",
+      "--y-to", "2 N/m"], ["--y"]),
+    (["map", R, *MAP_AXES, "--x-count", "1", "--out", OUT], ["--x-count", "at least 2"]),
+    (["map", R, *MAP_AXES, "--x-count", "60", "--y-count", "60", "--out", OUT], ["at most 2500"]),
+    (["map", R, *MAP_AXES, "--x-from", "1", "--out", OUT], ["--x-from", "unit"]),
+    (["map", R, *MAP_AXES[:6], "--y", "supports.damper.damping", *MAP_AXES[8:], "--out", OUT], ["both axes"]),
     (["modes", R], ["--speed-rpm"]),
     (["modes", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
     (["modes", R, "--speed-rpm", "nan", "--out", OUT], ["--speed-rpm", "non-negative"]),
@@ -280,6 +289,7 @@ VALID_ARGS = {
     "eig": [R, "--speed-rpm", "1000"],
     "modes": [R, "--speed-rpm", "1000", "--out", OUT],
     "critical": [R, "--out", OUT],
+    "map": [R, *MAP_AXES, "--out", OUT],
     "schema": [],
     "sweep": [R, "--out", OUT],
     "threshold": [R, "--out", OUT],
@@ -346,13 +356,14 @@ def test_the_valid_arguments_are_valid(workdir, monkeypatch):
         modes,
         response,
         stability,
+        stability_map,
     )
     from asymrotor_cli.errors import OptionError
 
     def stop(path):  # reading the rotor file means the options parsed; stop there
         raise OptionError("options parsed")
 
-    for command_module in (inspection, modes, critical, stability, diameter_scan, response):
+    for command_module in (inspection, modes, critical, stability, stability_map, diameter_scan, response):
         monkeypatch.setattr(command_module, "read_rotor", stop)
     for command, args in VALID_ARGS.items():
         result = CliRunner().invoke(app, [command, *args])

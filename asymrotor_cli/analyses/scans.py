@@ -44,11 +44,14 @@ __all__ = [
     "parameter_threshold",
     "diameter_scan",
     "flats_sections",
+    "scan_options",
+    "check_interval",
 ]
 
 
-def _grid_and_options(model: RotorModel, speeds: Any, method: str, frequency_factor: float | None,
-                      real_tolerance: float | None) -> ScanOptions:
+def scan_options(model: RotorModel, speeds: Any, method: str, frequency_factor: float | None,
+                 real_tolerance: float | None) -> ScanOptions:
+    """What every analysis of a scan shares: the speed grid (the scan grid of ``model`` if None) and the search."""
     from asymrotor_cli.analyses.speed_grids import validated_speeds
 
     if method not in ("tmm", "dense", "floquet"):
@@ -113,12 +116,12 @@ def parameter_threshold(
     from asymrotor_cli.rotorfile.assembly import model_from_data
     from asymrotor_cli.rotorfile.parameters import get_parameter
 
-    _check_interval("parameter", value_from, value_to, count)
+    check_interval("parameter", value_from, value_to, count)
     get_parameter(raw_data, path)  # a bad path fails here, before any work
     builder = ModelBuilder(raw_data, source, (path,))
     for end in (value_from, value_to):
         builder(end)  # so does a value the rotor file cannot take
-    options = _grid_and_options(model_from_data(dict(raw_data), source), speeds, method,
+    options = scan_options(model_from_data(dict(raw_data), source), speeds, method,
                                 frequency_factor, real_tolerance)
     values = np.linspace(float(value_from), float(value_to), int(count))
     results = analyse_values(builder, options, values, False, workers, progress)
@@ -139,7 +142,8 @@ def parameter_threshold(
     )
 
 
-def _check_interval(what: str, start: float, stop: float, count: int) -> None:
+def check_interval(what: str, start: float, stop: float, count: int) -> None:
+    """Refuse a scan interval that is not finite, is empty, or has fewer than 2 values."""
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise OptionError(f"{what} interval must be finite, got {start!r} to {stop!r}")
     if start == stop:
@@ -231,7 +235,7 @@ def diameter_scan(
             )
     paths = tuple(f"sections[{index}].shape.major_diameter" for index in chosen.values())
     builder = ModelBuilder(raw_data, source, paths)
-    options = _grid_and_options(model_from_data(dict(raw_data), source), speeds, method,
+    options = scan_options(model_from_data(dict(raw_data), source), speeds, method,
                                 frequency_factor, real_tolerance)
     results = analyse_values(builder, options, scan_values, True, workers, progress)
     order = np.argsort(scan_values, kind="stable")

@@ -154,6 +154,7 @@ from asymrotor_cli.cli import (  # noqa: E402
     modes,
     response,
     stability,
+    stability_map,
 )
 
 inspection.register(app)  # model, eig, schema
@@ -161,6 +162,7 @@ modes.register(app)  # modes
 stability.register(app)  # sweep, threshold
 diameter_scan.register(app)  # diameter-scan
 critical.register(app)  # critical
+stability_map.register(app)  # map
 response.register(app)  # response
 halfpower.register(app)  # halfpower
 

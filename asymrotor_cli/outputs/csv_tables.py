@@ -42,6 +42,8 @@ __all__ = [
     "CRITICAL_SPEED_COLUMNS",
     "critical_speeds_csv",
     "critical_map_csv",
+    "STABILITY_MAP_COLUMNS",
+    "stability_map_csv",
 ]
 
 SWEEP_COLUMNS = (
@@ -108,6 +110,16 @@ CRITICAL_SPEED_COLUMNS = (
     "actual_margin_percent",
     "meets_api_617",
     "note",
+)
+STABILITY_MAP_COLUMNS = (
+    "x_value",
+    "y_value",
+    "x_value_si",
+    "y_value_si",
+    "peak_real_per_s",
+    "peak_speed_rpm",
+    "least_log_decrement",
+    "stable",
 )
 MODE_SHAPE_COLUMNS = (
     "mode",
@@ -462,3 +474,45 @@ def critical_map_csv(result: Any, source: RotorSource) -> str:
         for k, row in zip(result.stiffnesses, result.speeds)
     )
     return _table(header, columns, rows)
+
+
+def stability_map_csv(result: Any, source: RotorSource, method: str, speeds: Sequence[float],
+                      x_unit: tuple[str, float], y_unit: tuple[str, float]) -> str:
+    """The stability map, one row per grid point (x fastest).
+
+    Parameters
+    ----------
+    result : StabilityMapResult
+        The map.
+    source : RotorSource
+        The rotor file.
+    method : str
+        Root-search method.
+    speeds : sequence of float
+        The speed grid [rad/s].
+    x_unit, y_unit : tuple of (str, float)
+        Each axis' unit and the SI value of one of it.
+    """
+    crossings = "; ".join(f"({format_float(x / x_unit[1])}, {format_float(y / y_unit[1])})"
+                          for x, y in result.row_crossings())
+    header = header_lines(
+        "map",
+        source,
+        method,
+        speeds,
+        [
+            f"x: {', '.join(result.x_paths)} (moved together) unit: {x_unit[0]}",
+            f"y: {', '.join(result.y_paths)} (moved together) unit: {y_unit[0]}",
+            "stability boundary along each row (peak real part = 0, linear between points): "
+            + (crossings or "none on the grid"),
+            "stable: true, false, or empty when undecided (a root search incomplete)",
+            *warning_lines(result.warnings, result.complete),
+        ],
+    )
+    rows = []
+    for i, y in enumerate(result.y_values):
+        for j, x in enumerate(result.x_values):
+            rows.append([float(x) / x_unit[1], float(y) / y_unit[1], float(x), float(y),
+                         float(result.peak_reals[i, j]), float(result.peak_speeds[i, j]) * RPM_PER_RAD_S,
+                         float(result.least_log_decrements[i, j]), result.stable[i, j]])
+    return _table(header, STABILITY_MAP_COLUMNS, rows)

@@ -32,6 +32,7 @@ __all__ = [
     "model_record",
     "mode_shapes_record",
     "critical_speeds_record",
+    "stability_map_record",
     "to_json",
 ]
 
@@ -333,6 +334,26 @@ def critical_speeds_record(table: Any) -> dict[str, Any]:
                                                                operating[1] * RPM_PER_RAD_S],
         "orders": list(table.orders),
         "critical_speeds": rows,
+    }
+
+
+def stability_map_record(result: Any) -> dict[str, Any]:
+    """The stability map, for ``map --json``: axes in SI, grids as nested lists (rows: y), boundary points."""
+    def grid(values: Any) -> list[list[float | None]]:
+        return [[_finite(v) for v in row] for row in np.asarray(values, dtype=float)]
+
+    return {
+        "x_paths": list(result.x_paths),
+        "y_paths": list(result.y_paths),
+        "x_values_si": [float(v) for v in result.x_values],
+        "y_values_si": [float(v) for v in result.y_values],
+        "peak_real_per_s": grid(result.peak_reals),
+        "peak_speed_rpm": grid(np.asarray(result.peak_speeds, dtype=float) * RPM_PER_RAD_S),
+        "least_log_decrement": grid(result.least_log_decrements),
+        "stable": [list(row) for row in result.stable],
+        "boundary_si": [list(point) for point in result.row_crossings()],
+        "complete": result.complete,
+        "warnings": list(result.warnings),
     }
 
 
