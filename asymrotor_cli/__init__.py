@@ -55,6 +55,7 @@ _LAZY: dict[str, str] = {
     "critical_speed_map": "asymrotor_cli.analyses.undamped_criticals",
     "critical_speed_table": "asymrotor_cli.analyses.critical_speeds",
     "stability_map": "asymrotor_cli.analyses.stability_map",
+    "rotor_report": "asymrotor_cli.analyses.rotor_report",
     # result objects
     "SpeedRange": "asymrotor_cli.analyses.sweep_results",
     "SweepPoint": "asymrotor_cli.analyses.sweep_results",
@@ -73,6 +74,7 @@ _LAZY: dict[str, str] = {
     "CriticalSpeed": "asymrotor_cli.analyses.critical_speeds",
     "CriticalSpeedTable": "asymrotor_cli.analyses.critical_speeds",
     "StabilityMapResult": "asymrotor_cli.analyses.stability_map",
+    "RotorReport": "asymrotor_cli.analyses.rotor_report",
     # errors and warnings
     "AsymrotorError": "asymrotor_cli.errors",
     "RotorFileError": "asymrotor_cli.errors",

@@ -98,6 +98,9 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["map", R, *MAP_AXES, "--x-count", "60", "--y-count", "60", "--out", OUT], ["at most 2500"]),
     (["map", R, *MAP_AXES, "--x-from", "1", "--out", OUT], ["--x-from", "unit"]),
     (["map", R, *MAP_AXES[:6], "--y", "supports.damper.damping", *MAP_AXES[8:], "--out", OUT], ["both axes"]),
+    (["report", R, "--min-operating-rpm", "3000", "--out", OUT], ["--max-operating-rpm"]),
+    (["report", R, "--count", "1", "--out", OUT], ["--count"]),
+    (["report", "missing.yaml", "--out", OUT], ["missing.yaml"]),
     (["modes", R], ["--speed-rpm"]),
     (["modes", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
     (["modes", R, "--speed-rpm", "nan", "--out", OUT], ["--speed-rpm", "non-negative"]),
@@ -290,6 +293,7 @@ VALID_ARGS = {
     "modes": [R, "--speed-rpm", "1000", "--out", OUT],
     "critical": [R, "--out", OUT],
     "map": [R, *MAP_AXES, "--out", OUT],
+    "report": [R, "--out", OUT],
     "schema": [],
     "sweep": [R, "--out", OUT],
     "threshold": [R, "--out", OUT],
@@ -354,6 +358,7 @@ def test_the_valid_arguments_are_valid(workdir, monkeypatch):
         diameter_scan,
         inspection,
         modes,
+        report,
         response,
         stability,
         stability_map,
@@ -363,7 +368,7 @@ def test_the_valid_arguments_are_valid(workdir, monkeypatch):
     def stop(path):  # reading the rotor file means the options parsed; stop there
         raise OptionError("options parsed")
 
-    for command_module in (inspection, modes, critical, stability, stability_map, diameter_scan, response):
+    for command_module in (inspection, modes, critical, report, stability, stability_map, diameter_scan, response):
         monkeypatch.setattr(command_module, "read_rotor", stop)
     for command, args in VALID_ARGS.items():
         result = CliRunner().invoke(app, [command, *args])

@@ -315,6 +315,8 @@ def _expected_outputs(segment: str) -> list[str]:
     elif command == "diameter-scan":
         files = [f"{stem}-diameter-scan.csv"] + (
             [f"{stem}-diameter-peak.png", f"{stem}-diameter-real-part.png"] if plots else [])
+    elif command == "report":
+        files = [f"{stem}-report.html"]
     elif command == "map":
         files = [f"{stem}-map.csv"] + ([f"{stem}-map.png"] if plots else [])
     elif command == "critical":

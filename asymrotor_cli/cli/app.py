@@ -152,6 +152,7 @@ from asymrotor_cli.cli import (  # noqa: E402
     halfpower,
     inspection,
     modes,
+    report,
     response,
     stability,
     stability_map,
@@ -165,6 +166,7 @@ critical.register(app)  # critical
 stability_map.register(app)  # map
 response.register(app)  # response
 halfpower.register(app)  # halfpower
+report.register(app)  # report
 
 
 def main() -> None:

@@ -33,9 +33,11 @@ from asymrotor_cli.errors import OptionError
 __all__ = [
     "critical",
     "register",
+    "operating_range",
 ]
 
-def _operating(low: float | None, high: float | None) -> tuple[float, float] | None:
+def operating_range(low: float | None, high: float | None) -> tuple[float, float] | None:
+    """The operating range [rad/s] from ``--min-operating-rpm`` and ``--max-operating-rpm``, or None."""
     if low is None and high is None:
         return None
     if low is None or high is None:
@@ -73,7 +75,7 @@ def critical(
     """
     with user_errors():
         check_speed_options(from_rpm, to_rpm, None)
-        operating = _operating(min_operating_rpm, max_operating_rpm)
+        operating = operating_range(min_operating_rpm, max_operating_rpm)
         check_out(out, [rotor])
         document, rotor_model = read_rotor(rotor)
         from asymrotor_cli.analyses.critical_speeds import critical_speed_table

@@ -28,6 +28,7 @@ __all__ = [
     "in_rpm",
     "header_lines",
     "tolerance_text",
+    "chain_text",
     "warning_lines",
     "reference_values",
 ]
@@ -126,7 +127,7 @@ def header_lines(kind: str, source: RotorSource | None, method: str | None, spee
     if method is not None:
         lines.append(f"method: {method}")
         if method == "tmm":
-            lines.append(f"transfer chain: {_chain_text()}")
+            lines.append(f"transfer chain: {chain_text()}")
     if speeds is not None:
         lines.append(f"speeds: {_grid_text(speeds)}")
     lines.extend(extra)
@@ -143,7 +144,7 @@ def tolerance_text(real_tolerance: float | None) -> str:
             "(each root's own tolerance)")
 
 
-def _chain_text() -> str:
+def chain_text() -> str:
     """Which transfer chain computed the results (this process's), with the reason for a fallback."""
     from asymrotor_cli.solvers.transfer import chain_in_use
 
