@@ -436,7 +436,7 @@ def rotor_yaml(values: dict[str, float], config: Configuration, summary: dict[st
                f'  observed_threshold_speed: "{config.observed_threshold_rpm:.0f} rpm"    # paper, Table 1\n')
     ends = " and ".join(f"{m:g} kg" for m in (config.end_mass_left, config.end_mass_right))
     lines = [
-        f"# Smalley, Tessarzik and Badgley, \"The Stability of an Asymmetric Rotor in Damped",
+        "# Smalley, Tessarzik and Badgley, \"The Stability of an Asymmetric Rotor in Damped",
         f"# Supports\": the test rotor of Fig. 4 in configuration {config.number} of Table 1",
         f"# (major diameter {config.major_diameter * 100:.2f} cm, 4.48 cm across the flats, end masses {ends}).",
         "#",
@@ -470,7 +470,7 @@ def rotor_yaml(values: dict[str, float], config: Configuration, summary: dict[st
         "",
         "stations:",
         "  # rotor 105 cm long [paper]; z from the left end",
-        f"  - {{name: shaft_end_left, z: \"0 cm\"}}",
+        "  - {name: shaft_end_left, z: \"0 cm\"}",
         f"  # end mass {config.end_mass_left:g} kg [paper]: steel annulus {values['end_disk_diameter'] * 100:.2f} cm "
         f"outside [{_tag('end_disk_diameter')}], {g.end_widths[0] * 100:.2f} cm long [derived], flush with the shaft end",
         f"  - {{name: end_mass_left, z: {_cm(g.end_widths[0] / 2)}, mass: {_kg(config.end_mass_left)}, "
@@ -494,7 +494,7 @@ def rotor_yaml(values: dict[str, float], config: Configuration, summary: dict[st
         f"outside [{_tag('end_disk_diameter')}], {g.end_widths[1] * 100:.2f} cm long [derived], flush with the shaft end",
         f"  - {{name: end_mass_right, z: {_cm(length - g.end_widths[1] / 2)}, mass: {_kg(config.end_mass_right)}, "
         f"transverse_inertia: {_kgm2(jt_r)}, polar_inertia: {_kgm2(jp_r)}}}",
-        f"  - {{name: shaft_end_right, z: \"105 cm\"}}",
+        "  - {name: shaft_end_right, z: \"105 cm\"}",
         "",
         "sections:",
         f"  # journals and overhangs {values['journal_diameter'] * 100:.2f} cm [reconstructed]",
@@ -504,11 +504,11 @@ def rotor_yaml(values: dict[str, float], config: Configuration, summary: dict[st
         f"  - {{name: body_left_outer, from: journal_left, to: flat_left_start, material: steel, "
         f"shape: {{type: circle, diameter: {_cm(values['body_diameter'])}}}}}",
         "  # flats: major diameter per Table 1, 4.48 cm across [paper]; both in the same plane",
-        f"  - {{name: flat_left, from: flat_left_start, to: flat_left_end, material: steel,",
+        "  - {name: flat_left, from: flat_left_start, to: flat_left_end, material: steel,",
         f"     shape: {{type: flats, major_diameter: {_cm(config.major_diameter)}, across_flats: \"4.48 cm\"}}}}",
         f"  - {{name: body_center, from: flat_left_end, to: flat_right_start, material: steel, "
         f"shape: {{type: circle, diameter: {_cm(values['body_diameter'])}}}}}",
-        f"  - {{name: flat_right, from: flat_right_start, to: flat_right_end, material: steel,",
+        "  - {name: flat_right, from: flat_right_start, to: flat_right_end, material: steel,",
         f"     shape: {{type: flats, major_diameter: {_cm(config.major_diameter)}, across_flats: \"4.48 cm\"}}}}",
         f"  - {{name: body_right_outer, from: flat_right_end, to: journal_right, material: steel, "
         f"shape: {{type: circle, diameter: {_cm(values['body_diameter'])}}}}}",

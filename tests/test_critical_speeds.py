@@ -151,6 +151,13 @@ def test_critical_speed_map_passes_through_the_bundled_stiffness():
     assert np.allclose(middle, [c.speed for c in undamped_critical_speeds(model, top, (1,))], rtol=1e-10)
     first = result.speeds[:, 0]
     assert np.all(np.diff(first) > 0)
+    # a support without stiffness of its own (Bones and Hannam's dashpot) is not stiffened: at the bearings'
+    # own stiffness the map gives the principal critical speeds 8383 and 9589 rpm
+    bones = load_rotor(ROOT / "rotors" / "bones_hannam.yaml")
+    mapped = critical_speed_map(bones, bones.speed_range[1], count=21)
+    assert [k for _, k in mapped.bundled][2] == 0.0
+    assert np.allclose(mapped.speeds[10][:2], [c.speed for c in undamped_critical_speeds(bones, bones.speed_range[1])
+                                              if c.order == 1], rtol=1e-10)
 
 
 def test_anisotropic_supports_are_refused():

@@ -332,7 +332,9 @@ def _expected_outputs(segment: str) -> list[str]:
             [f"{stem}-response.png", f"{stem}-response-2x.png", f"{stem}-orbit.png"] if plots else [])
     else:
         files = []
-    return [str(Path(out) / name) for name in files]
+    plot_format = _option(rest, "--format", "png")
+    return [str(Path(out) / (name[: -len(".png")] + f".{plot_format}" if name.endswith(".png") else name))
+            for name in files]
 
 
 def _venv_bin() -> Path:

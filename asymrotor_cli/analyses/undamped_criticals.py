@@ -260,7 +260,7 @@ class CriticalSpeedMap:
         counted once), NaN where a row has fewer.
     bundled : tuple of (str, float)
         Each support's own direct stiffness [N/m] (at the speed the supports
-        were evaluated at).
+        were evaluated at); those of zero are not varied.
     top_speed : float
         Highest critical speed sought [rad/s].
     """
@@ -274,6 +274,9 @@ class CriticalSpeedMap:
 def critical_speed_map(model: RotorModel, top_speed: float, *, decades: float = 2.0, count: int = 41,
                        support_speed: float | None = None) -> CriticalSpeedMap:
     """Undamped 1x critical speeds with every support's direct stiffness set to one value, over a log range.
+
+    Supports without direct stiffness of their own (a dashpot) are left
+    without; the others all take the map's stiffness.
 
     Parameters
     ----------
@@ -305,11 +308,12 @@ def critical_speed_map(model: RotorModel, top_speed: float, *, decades: float = 
     centre = math.exp(float(np.mean(np.log(positive))))
     stiffnesses = centre * np.logspace(-decades, decades, count)
     rows = []
-    for stiffness in stiffnesses:
+    for stiffness in stiffnesses:  # supports without direct stiffness (a dashpot) keep none
         supports = tuple(
             dataclasses.replace(s, speeds=(), table=(SupportCoefficients(
-                stiffness=float(stiffness), angular_stiffness=s.coefficients_at(speed).angular_stiffness),))
-            for s in undamped.supports
+                stiffness=float(stiffness) if k > 0 else 0.0,
+                angular_stiffness=s.coefficients_at(speed).angular_stiffness),))
+            for s, (_, k) in zip(undamped.supports, own)
         )
         criticals = undamped_critical_speeds(dataclasses.replace(undamped, supports=supports), top_speed, (1,))
         rows.append([c.speed for c in criticals])

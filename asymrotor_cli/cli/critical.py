@@ -18,10 +18,12 @@ from asymrotor_cli.cli.common import (
     user_errors,
 )
 from asymrotor_cli.cli.options import (
+    FormatOpt,
     FromRpmOpt,
     JsonOpt,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
@@ -65,6 +67,7 @@ def critical(
     out: OutOpt = Path("."),
     json_: JsonOpt = False,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
 ) -> None:
     """Critical speeds in the speed range: undamped (1x, and 2x for an asymmetric shaft), damped peaks,
@@ -101,8 +104,9 @@ def critical(
         if not no_plot:
             from asymrotor_cli.outputs.critical_plots import critical_map_png
 
-            files[out / f"{stem}-critical-map.png"] = critical_map_png(
-                critical_map, operating, title=f"{rotor_model.name or stem}: undamped critical-speed map")
+            files[out / f"{stem}-critical-map.{plot_format.value}"] = critical_map_png(
+                critical_map, operating, title=f"{rotor_model.name or stem}: undamped critical-speed map",
+                fmt=plot_format.value)
         written = atomic_files.write_files(files)
         if json_:
             from asymrotor_cli.outputs.json_records import (

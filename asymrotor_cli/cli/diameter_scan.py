@@ -21,6 +21,7 @@ from asymrotor_cli.cli.common import (
 from asymrotor_cli.cli.options import (
     AcceptOpt,
     FactorOpt,
+    FormatOpt,
     FromRpmOpt,
     JobsOpt,
     JsonOpt,
@@ -28,6 +29,7 @@ from asymrotor_cli.cli.options import (
     MethodOpt,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
@@ -66,6 +68,7 @@ def diameter_scan(
     json_: JsonOpt = False,
     jobs: JobsOpt = None,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
 ) -> None:
@@ -111,10 +114,11 @@ def diameter_scan(
             from asymrotor_cli.outputs import plots
 
             name = rotor_model.name or stem
-            files[out / f"{stem}-diameter-peak.png"] = plots.diameter_peak_png(
-                result, title=f"{name}: peak real part vs major diameter")
-            files[out / f"{stem}-diameter-real-part.png"] = plots.diameter_family_png(
-                result, title=f"{name}: largest real part vs speed")
+            fmt = plot_format.value
+            files[out / f"{stem}-diameter-peak.{fmt}"] = plots.diameter_peak_png(
+                result, title=f"{name}: peak real part vs major diameter", fmt=fmt)
+            files[out / f"{stem}-diameter-real-part.{fmt}"] = plots.diameter_family_png(
+                result, title=f"{name}: largest real part vs speed", fmt=fmt)
         written = atomic_files.write_files(files)
         if json_:
             typer.echo(json_records.to_json(json_records.diameter_scan_record(result)), nl=False)

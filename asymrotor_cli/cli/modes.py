@@ -22,9 +22,11 @@ from asymrotor_cli.cli.common import (
 from asymrotor_cli.cli.options import (
     AcceptOpt,
     FactorOpt,
+    FormatOpt,
     JsonOpt,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     check_out,
@@ -66,6 +68,7 @@ def modes(
     frequency_factor: FactorOpt = None,
     json_: JsonOpt = False,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
 ) -> None:
@@ -97,7 +100,8 @@ def modes(
 
             title = f"{rotor_model.name or rotor.stem}: "
             for k in range(len(result.modes)):
-                files[out / f"{rotor.stem}-mode{k + 1}-{label}.png"] = mode_shape_png(result, k, title)
+                files[out / f"{rotor.stem}-mode{k + 1}-{label}.{plot_format.value}"] = mode_shape_png(
+                    result, k, title, plot_format.value)
         written = atomic_files.write_files(files)
         if json_:
             from asymrotor_cli.outputs.json_records import mode_shapes_record, to_json

@@ -23,6 +23,8 @@ __all__ = [
     "FromRpmOpt",
     "ToRpmOpt",
     "NoPlotOpt",
+    "PlotFormat",
+    "FormatOpt",
     "QuietOpt",
     "JsonOpt",
     "check_speed_options",
@@ -80,7 +82,18 @@ ToRpmOpt = Annotated[
 ]
 
 
-NoPlotOpt = Annotated[bool, typer.Option("--no-plot", help="Do not write PNG plots.")]
+NoPlotOpt = Annotated[bool, typer.Option("--no-plot", help="Do not write plots.")]
+
+
+class PlotFormat(str, Enum):
+    """File format of the plots."""
+
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
+
+FormatOpt = Annotated[PlotFormat, typer.Option("--format", help="File format of the plots.")]
 
 
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary.")]

@@ -91,7 +91,8 @@ def _figures(result: Any, name: str) -> dict[str, bytes]:
         "campbell": campbell_plots.campbell_png(result.campbell, f"{name}: Campbell diagram"),
         "log_decrement": campbell_plots.log_decrement_png(result.campbell, f"{name}: log decrement of the modes"),
         "real_part": plots.real_part_png(result.stability.sweep, result.stability.unstable_ranges,
-                                         f"{name}: real part of the roots"),
+                                         f"{name}: real part of the roots",
+                                         peak=(result.stability.peak_speed, result.stability.peak_real)),
     }
     if result.critical_speeds is not None:
         from asymrotor_cli.analyses.undamped_criticals import critical_speed_map

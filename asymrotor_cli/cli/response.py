@@ -37,10 +37,12 @@ from asymrotor_cli.cli.common import (
     user_errors,
 )
 from asymrotor_cli.cli.options import (
+    FormatOpt,
     FromRpmOpt,
     Method,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
@@ -169,6 +171,7 @@ def response(
         "--frequency-factor", help="Stability check: roots with whirl frequency below this times the "
         "top speed. Default: rotor file, else 2.", show_default=False)] = None,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: Annotated[bool, typer.Option(
         "--accept-incomplete", help="Exit 0 even if a root search could not be certified complete.")] = False,
@@ -188,7 +191,7 @@ def response(
         document, model = read_rotor(rotor)
         status = _run_response(rotor, document, model, from_rpm, to_rpm, count, out, unbalance, station,
                                acceleration, orbit_rpm, method.value, frequency_factor, no_plot, quiet,
-                               accept_incomplete)
+                               accept_incomplete, plot_format.value)
     if status:
         raise typer.Exit(status)
 
@@ -196,7 +199,8 @@ def response(
 def _run_response(rotor: Path, document: Any, model: Any, from_rpm: float | None, to_rpm: float | None,
                   count: int | None, out: Path, unbalance: Sequence[str] | None,
                   station: Sequence[str] | None, gravity: float, orbit_rpm: float | None, method: str,
-                  frequency_factor: float | None, no_plot: bool, quiet: bool, accept: bool) -> int:
+                  frequency_factor: float | None, no_plot: bool, quiet: bool, accept: bool,
+                  plot_format: str = "png") -> int:
     from asymrotor_cli.analyses import response as resp
     from asymrotor_cli.analyses.speed_grids import default_speed_grid
     from asymrotor_cli.outputs.atomic_files import write_files
@@ -226,7 +230,7 @@ def _run_response(rotor: Path, document: Any, model: Any, from_rpm: float | None
     if not no_plot:
         orbit_speed = _orbit_speed(result, orbit_rpm)
         files.update(_response_plots(rotor, out, model, result, orbit_speed, gravity, method,
-                                     frequency_factor))
+                                     frequency_factor, plot_format))
     written = write_files(files)
     echo(_response_summary(rotor, result, origin, orbit_speed, written), quiet)
     return report_incomplete(result.complete, result.warnings, accept, INCOMPLETE_STABILITY_CHECK)
@@ -247,22 +251,26 @@ def _orbit_speed(result: Any, orbit_rpm: float | None) -> float | None:
 
 
 def _response_plots(rotor: Path, directory: Path, model: Any, result: Any, orbit_speed: float | None,
-                    gravity: float, method: str, frequency_factor: float | None) -> dict[Path, bytes]:
+                    gravity: float, method: str, frequency_factor: float | None,
+                    plot_format: str = "png") -> dict[Path, bytes]:
     from asymrotor_cli.analyses.response import response_at
     from asymrotor_cli.outputs import response_plots
 
     name = model.name or rotor.stem
     out = {
-        "response.png": response_plots.amplitude_png(result, f"{name}: unbalance response (1x)"),
-        "response-2x.png": response_plots.twice_png(result, f"{name}: gravity response (2x)"),
+        f"response.{plot_format}": response_plots.amplitude_png(result, f"{name}: unbalance response (1x)",
+                                                                plot_format),
+        f"response-2x.{plot_format}": response_plots.twice_png(result, f"{name}: gravity response (2x)",
+                                                               plot_format),
     }
     if orbit_speed is not None:
         _check_orbit_speed(model, result, orbit_speed, method, frequency_factor)
         point = response_at(model, orbit_speed, result.unbalances, gravity)
-        out["orbit.png"] = response_plots.orbit_png(
+        out[f"orbit.{plot_format}"] = response_plots.orbit_png(
             point, result.stations, result.station_names,
             f"{name}: orbits at {rpm_text(orbit_speed)} "
-            f"({'sag + 1x + 2x' if point.spectrum is None else 'every whirl order'}; dot: Ωt = 0)")
+            f"({'sag + 1x + 2x' if point.spectrum is None else 'every whirl order'}; dot: Ωt = 0)",
+            fmt=plot_format)
     return {directory / f"{rotor.stem}-{suffix}": data for suffix, data in out.items()}
 
 

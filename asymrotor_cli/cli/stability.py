@@ -25,6 +25,7 @@ from asymrotor_cli.cli.common import (
 from asymrotor_cli.cli.options import (
     AcceptOpt,
     FactorOpt,
+    FormatOpt,
     FromRpmOpt,
     JobsOpt,
     JsonOpt,
@@ -32,6 +33,7 @@ from asymrotor_cli.cli.options import (
     MethodOpt,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
@@ -62,6 +64,7 @@ def sweep(
     method: MethodOpt = Method.tmm,
     frequency_factor: FactorOpt = None,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
 ) -> None:
@@ -89,11 +92,13 @@ def sweep(
         if not no_plot:
             from asymrotor_cli.outputs import campbell_plots, plots
 
-            title = f"{rotor_model.name or stem}: "
-            files[out / f"{stem}-real-part.png"] = plots.real_part_png(result, title=title + "real part of the roots")
-            files[out / f"{stem}-campbell.png"] = campbell_plots.campbell_png(campbell, title=title + "Campbell diagram")
-            files[out / f"{stem}-log-decrement.png"] = campbell_plots.log_decrement_png(
-                campbell, title=title + "log decrement of the modes")
+            title, fmt = f"{rotor_model.name or stem}: ", plot_format.value
+            files[out / f"{stem}-real-part.{fmt}"] = plots.real_part_png(
+                result, title=title + "real part of the roots", fmt=fmt)
+            files[out / f"{stem}-campbell.{fmt}"] = campbell_plots.campbell_png(
+                campbell, title=title + "Campbell diagram", fmt=fmt)
+            files[out / f"{stem}-log-decrement.{fmt}"] = campbell_plots.log_decrement_png(
+                campbell, title=title + "log decrement of the modes", fmt=fmt)
         written = atomic_files.write_files(files)
         echo(_sweep_summary(rotor, result, written, _range_basis(rotor_model, to_rpm), campbell), quiet)
         status = report_verdict(result, result.warnings, accept_incomplete)
@@ -193,6 +198,7 @@ def threshold(
         float, typer.Option("--tolerance-rpm", help="Allowed threshold change for --expect [rpm].")
     ] = 1.0,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
 ) -> None:
@@ -211,6 +217,7 @@ def threshold(
             status = _parameter_threshold(
                 rotors[0], param, value_from, value_to, param_count, from_rpm, to_rpm, count, out,
                 method.value, frequency_factor, json_, no_plot, quiet, accept_incomplete, workers,
+                plot_format.value,
             )
         else:
             status = _speed_thresholds(
@@ -360,7 +367,8 @@ def _expected_key(rotor: Path, expected: dict[str, float | None]) -> str | None:
 def _parameter_threshold(rotor: Path, param: str, value_from: str | None, value_to: str | None,
                          param_count: int, from_rpm: float | None, to_rpm: float | None,
                          count: int | None, out: Path, method: str, frequency_factor: float | None,
-                         json_: bool, no_plot: bool, quiet: bool, accept: bool, workers: int) -> int:
+                         json_: bool, no_plot: bool, quiet: bool, accept: bool, workers: int,
+                         plot_format: str = "png") -> int:
     from asymrotor_cli.analyses import scans
     from asymrotor_cli.outputs import atomic_files, csv_tables, json_records
     from asymrotor_cli.rotorfile.parameters import parameter_kind
@@ -389,8 +397,9 @@ def _parameter_threshold(rotor: Path, param: str, value_from: str | None, value_
     if not no_plot:
         from asymrotor_cli.outputs import plots
 
-        files[out / f"{rotor.stem}-param.png"] = plots.parameter_png(
-            result, unit_label, scale, title=f"{rotor_model.name or rotor.stem}: peak real part vs {param}")
+        files[out / f"{rotor.stem}-param.{plot_format}"] = plots.parameter_png(
+            result, unit_label, scale, title=f"{rotor_model.name or rotor.stem}: peak real part vs {param}",
+            fmt=plot_format)
     written = atomic_files.write_files(files)
     if json_:
         typer.echo(json_records.to_json(json_records.parameter_record(result, unit_label, scale)), nl=False)

@@ -20,11 +20,13 @@ from asymrotor_cli.cli.common import (
 from asymrotor_cli.cli.options import (
     AcceptOpt,
     FactorOpt,
+    FormatOpt,
     FromRpmOpt,
     JobsOpt,
     JsonOpt,
     NoPlotOpt,
     OutOpt,
+    PlotFormat,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
@@ -79,6 +81,7 @@ def stability_map(
     jobs: JobsOpt = None,
     json_: JsonOpt = False,
     no_plot: NoPlotOpt = False,
+    plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
 ) -> None:
@@ -118,8 +121,8 @@ def stability_map(
         if not no_plot:
             from asymrotor_cli.outputs.map_plots import stability_map_png
 
-            files[out / f"{rotor.stem}-map.png"] = stability_map_png(
-                result, *units, title=f"{rotor_model.name or rotor.stem}: stability map")
+            files[out / f"{rotor.stem}-map.{plot_format.value}"] = stability_map_png(
+                result, *units, title=f"{rotor_model.name or rotor.stem}: stability map", fmt=plot_format.value)
         written = atomic_files.write_files(files)
         if json_:
             from asymrotor_cli.outputs.json_records import stability_map_record, to_json

@@ -15,12 +15,12 @@ them; unstable ranges are shaded.
 
 from __future__ import annotations
 
-import io
 import math
 from typing import Any
 
 import numpy as np
 
+from asymrotor_cli.outputs.figure_files import figure_bytes
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
@@ -61,12 +61,6 @@ def _figure() -> tuple[Figure, Any]:
     figure = Figure(figsize=_SIZE, dpi=_DPI, layout="constrained")
     FigureCanvasAgg(figure)
     return figure, figure.add_subplot()
-
-
-def _png(figure: Figure) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
 
 
 def _shade(axes: Any, data: Any) -> None:
@@ -149,9 +143,9 @@ def campbell_figure(data: Any, title: str = "") -> Figure:
     return figure
 
 
-def campbell_png(data: Any, title: str = "") -> bytes:
+def campbell_png(data: Any, title: str = "", fmt: str = "png") -> bytes:
     """PNG bytes of :func:`campbell_figure`."""
-    return _png(campbell_figure(data, title))
+    return figure_bytes(campbell_figure(data, title), fmt)
 
 
 def log_decrement_figure(data: Any, title: str = "") -> Figure:
@@ -194,6 +188,6 @@ def log_decrement_figure(data: Any, title: str = "") -> Figure:
     return figure
 
 
-def log_decrement_png(data: Any, title: str = "") -> bytes:
+def log_decrement_png(data: Any, title: str = "", fmt: str = "png") -> bytes:
     """PNG bytes of :func:`log_decrement_figure`."""
-    return _png(log_decrement_figure(data, title))
+    return figure_bytes(log_decrement_figure(data, title), fmt)

@@ -8,10 +8,10 @@ vertical lines, the operating range shaded when given.
 
 from __future__ import annotations
 
-import io
 import math
 from typing import Any
 
+from asymrotor_cli.outputs.figure_files import figure_bytes
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
@@ -65,9 +65,7 @@ def critical_map_figure(result: Any, operating_range: tuple[float, float] | None
     return figure
 
 
-def critical_map_png(result: Any, operating_range: tuple[float, float] | None = None, title: str = "") -> bytes:
+def critical_map_png(result: Any, operating_range: tuple[float, float] | None = None, title: str = "", fmt: str = "png") -> bytes:
     """PNG bytes of :func:`critical_map_figure`."""
-    buffer = io.BytesIO()
-    critical_map_figure(result, operating_range, title).savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
+    return figure_bytes(critical_map_figure(result, operating_range, title), fmt)
 

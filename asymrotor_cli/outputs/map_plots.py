@@ -10,11 +10,11 @@ log-decrement minimum 0.1 as a dashed contour, and the grid points marked
 
 from __future__ import annotations
 
-import io
 from typing import Any
 
 import numpy as np
 
+from asymrotor_cli.outputs.figure_files import figure_bytes
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
@@ -86,8 +86,6 @@ def stability_map_figure(result: Any, x_unit: tuple[str, float] = ("SI", 1.0), y
 
 
 def stability_map_png(result: Any, x_unit: tuple[str, float] = ("SI", 1.0), y_unit: tuple[str, float] = ("SI", 1.0),
-                      title: str = "") -> bytes:
+                      title: str = "", fmt: str = "png") -> bytes:
     """PNG bytes of :func:`stability_map_figure`."""
-    buffer = io.BytesIO()
-    stability_map_figure(result, x_unit, y_unit, title).savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
+    return figure_bytes(stability_map_figure(result, x_unit, y_unit, title), fmt)

@@ -10,10 +10,10 @@ plane, the shape at the instant the reference component peaks
 
 from __future__ import annotations
 
-import io
 import math
 from typing import Any
 
+from asymrotor_cli.outputs.figure_files import figure_bytes
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
@@ -85,8 +85,6 @@ def mode_shape_figure(result: Any, index: int, title: str = "") -> Figure:
     return figure
 
 
-def mode_shape_png(result: Any, index: int, title: str = "") -> bytes:
+def mode_shape_png(result: Any, index: int, title: str = "", fmt: str = "png") -> bytes:
     """PNG bytes of :func:`mode_shape_figure` (no timestamp or software metadata)."""
-    buffer = io.BytesIO()
-    mode_shape_figure(result, index, title).savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
+    return figure_bytes(mode_shape_figure(result, index, title), fmt)

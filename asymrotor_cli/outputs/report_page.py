@@ -19,6 +19,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+from asymrotor_cli.outputs.figure_files import figure_bytes
 from asymrotor_cli.outputs.formatting import (
     RPM_PER_RAD_S,
     RotorSource,
@@ -86,8 +87,6 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], text_columns: S
 
 def rotor_drawing_png(model: Any, title: str = "") -> bytes:
     """The rotor to scale (equal lengths along and across), disks and bearings named."""
-    import io
-
     from asymrotor_cli.outputs.rotor_drawing import draw_rotor
 
     figure = Figure(figsize=(8.0, 2.6), dpi=120, layout="constrained")
@@ -98,9 +97,7 @@ def rotor_drawing_png(model: Any, title: str = "") -> bytes:
     axes.set_xlabel("axial position z [m]")
     axes.set_ylabel("diameter [m]")
     axes.set_title(title or "The rotor, to scale", fontsize="medium")
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
+    return figure_bytes(figure, "png")
 
 
 def _verdict(stability: Any) -> str:

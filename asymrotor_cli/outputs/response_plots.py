@@ -11,7 +11,6 @@ Speeds are plotted in rpm and displacements in micrometres.
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -25,6 +24,8 @@ _DPI = 120
 _MICRO = 1e6  # m -> um
 _UNSTABLE_COLOUR = "tab:red"
 _MAX_ORBIT_PANELS = 6
+_STYLES = ("-", "--", "-.", ":")
+_MARKERS = ("o", "s", "^", "v", "D", "P")
 
 
 def _figure(size: tuple[float, float] = _SIZE) -> Any:
@@ -39,10 +40,11 @@ def _figure(size: tuple[float, float] = _SIZE) -> Any:
     return figure
 
 
-def _png(figure: Any) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", metadata={"Software": None})
-    return buffer.getvalue()
+def _file(figure: Any, fmt: str) -> bytes:
+    """The figure's file bytes (matplotlib is imported here, on first use)."""
+    from asymrotor_cli.outputs.figure_files import figure_bytes
+
+    return figure_bytes(figure, fmt)
 
 
 def _shade_unstable(axes: Any, ranges: Sequence[Any]) -> None:
@@ -61,8 +63,9 @@ def _speed_plot(result: Any, amplitudes: np.ndarray, ylabel: str, title: str) ->
     figure = _figure()
     axes = figure.add_subplot()
     rpm = result.speeds_rpm
-    for j, name in enumerate(result.station_names):
-        axes.plot(rpm, _finite_micro(amplitudes[:, j]), lw=1.5, label=name)
+    for j, name in enumerate(result.station_names):  # colour, line style and marker per station
+        axes.plot(rpm, _finite_micro(amplitudes[:, j]), lw=1.5, label=name, ls=_STYLES[j % len(_STYLES)],
+                  marker=_MARKERS[(j // len(_STYLES)) % len(_MARKERS)], ms=2.5, markevery=max(1, rpm.size // 40))
     _shade_unstable(axes, result.unstable_ranges)
     axes.set_xlim(rpm[0], rpm[-1])
     axes.set_ylim(bottom=0.0)
@@ -80,7 +83,7 @@ def _measure(result: Any) -> str:
     return "radius" if result.components is None else "semi-major axis"
 
 
-def amplitude_png(result: Any, title: str = "") -> bytes:
+def amplitude_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
     """Synchronous (1x) unbalance response against speed (the paper's Figs. 7 and 8).
 
     Parameters
@@ -92,10 +95,10 @@ def amplitude_png(result: Any, title: str = "") -> bytes:
     """
     figure, _ = _speed_plot(result, result.synchronous_amplitude, f"1x amplitude ({_measure(result)}) [µm]",
                             title or "Unbalance response, synchronous (1x)")
-    return _png(figure)
+    return _file(figure, fmt)
 
 
-def twice_png(result: Any, title: str = "") -> bytes:
+def twice_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
     """Twice-per-revolution (2x) gravity response against speed (the paper's Fig. 9 discussion).
 
     A second axis gives the response frequency, twice the running speed.
@@ -111,11 +114,11 @@ def twice_png(result: Any, title: str = "") -> bytes:
                                title or "Gravity response, twice per revolution (2x)")
     top = axes.secondary_xaxis("top", functions=(lambda rpm: rpm / 30.0, lambda hz: hz * 30.0))
     top.set_xlabel("2x response frequency [Hz]")
-    return _png(figure)
+    return _file(figure, fmt)
 
 
 def orbit_png(point: Any, stations: Sequence[int], names: Sequence[str], title: str = "",
-              points: int = 720) -> bytes:
+              points: int = 720, fmt: str = "png") -> bytes:
     """Fixed-frame orbits over one revolution: sag + 1x + 2x (the paper's Fig. 9(a)).
 
     One panel per station (at most six), x to the right and y up, equal
@@ -155,4 +158,4 @@ def orbit_png(point: Any, stations: Sequence[int], names: Sequence[str], title: 
         axes.grid(True, alpha=0.3)
     rpm = point.speed * 30.0 / math.pi
     figure.suptitle(title or f"Orbits at {rpm:.6g} rpm (sag + 1x + 2x; dot: Ωt = 0)")
-    return _png(figure)
+    return _file(figure, fmt)
