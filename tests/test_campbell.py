@@ -110,3 +110,22 @@ def test_the_figures_draw_the_data_with_unstable_roots_on_top():
         assert np.allclose(line.get_xdata(), curve.speeds * RPM)
         assert np.allclose(line.get_ydata(), curve.log_decrements, equal_nan=True)
     assert min(np.nanmin(c.log_decrements) for c in data.curves) < 0  # the unstable mode's decrement is drawn
+
+
+@pytest.mark.long  # Hill's method over 11 speeds: about 17 s
+def test_a_periodic_sweep_draws_and_crosses_the_3x_and_4x_lines_too():
+    """rotors/generator_journal.yaml (journal bearings: Hill's method): the diagram has the 1x to 4x lines
+    and finds critical speeds on each; a time-invariant sweep keeps 1x and 2x."""
+    from asymrotor_cli.outputs.campbell_plots import campbell_figure
+    from asymrotor_cli.rotorfile.loading import load_rotor
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    model = load_rotor(root / "rotors" / "generator_journal.yaml")
+    data = campbell_data(sweep(model, speed_grid(60.0, 600.0, 11)))
+    assert data.orders == (1, 2, 3, 4)
+    assert {c.order for c in data.critical_speeds} == {1, 2, 3, 4}
+    lines = [line for line in campbell_figure(data).axes[0].lines if len(line.get_xdata()) == 11]
+    slopes = sorted(round(float(np.polyfit(line.get_xdata(), line.get_ydata(), 1)[0]) * 60, 9) for line in lines[:4])
+    assert slopes == [1.0, 2.0, 3.0, 4.0]
+    model, _, _ = jeffcott()
+    assert campbell_data(sweep(model, speed_grid(200.0, 300.0, 5))).orders == (1, 2)

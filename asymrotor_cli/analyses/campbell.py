@@ -40,8 +40,11 @@ __all__ = [
 #: ``k x`` line (a locked mode's real root gives exactly Omega, to rounding).
 ON_LINE_TOLERANCE = 1e-9
 #: Excitation lines drawn and crossed: 1x (unbalance) and 2x (gravity on an
-#: asymmetric shaft, see docs/response.md).
+#: asymmetric shaft, see docs/response.md) ...
 EXCITATION_ORDERS = (1, 2)
+#: ... and with anisotropic supports (a periodic system, Hill's method) also
+#: 3x and 4x, the harmonics its forced response has (docs/response.md).
+PERIODIC_ORDERS = (1, 2, 3, 4)
 
 
 @dataclass(frozen=True)
@@ -140,6 +143,8 @@ class CampbellData:
         By speed.
     unstable_ranges : tuple of SpeedRange
         The sweep's unstable ranges.
+    orders : tuple of int
+        The excitation lines ``k x`` running speed drawn and crossed.
     """
 
     speeds: np.ndarray
@@ -147,6 +152,7 @@ class CampbellData:
     curves: tuple[ModeCurve, ...]
     critical_speeds: tuple[CriticalSpeed, ...]
     unstable_ranges: tuple[SpeedRange, ...]
+    orders: tuple[int, ...] = EXCITATION_ORDERS
 
     @property
     def frequency_limit_hz(self) -> float:
@@ -217,24 +223,30 @@ def _crossings(curve: ModeCurve, order: int, grid: np.ndarray) -> list[CriticalS
     return found
 
 
-def campbell_data(sweep: SweepResult, orders: tuple[int, ...] = EXCITATION_ORDERS) -> CampbellData:
+def campbell_data(sweep: SweepResult, orders: tuple[int, ...] | None = None) -> CampbellData:
     """The fixed set of modes below the sweep's frequency limit, and where they meet the excitation lines.
 
     Parameters
     ----------
     sweep : SweepResult
         A sweep over at least one speed.
-    orders : tuple of int
-        Excitation lines ``k x`` running speed to cross.
+    orders : tuple of int or None
+        Excitation lines ``k x`` running speed to cross; None takes
+        :data:`EXCITATION_ORDERS`, or :data:`PERIODIC_ORDERS` for a sweep by
+        Hill's method (anisotropic supports).
 
     Returns
     -------
     CampbellData
     """
+    if orders is None:
+        periodic = any(rs.method == "hill" for rs in sweep.root_sets)
+        orders = PERIODIC_ORDERS if periodic else EXCITATION_ORDERS
     speeds = np.asarray(sweep.speeds, dtype=float)
     limit = min((rs.region.max_imag - abs(s) for s, rs in zip(sweep.speeds, sweep.root_sets)), default=0.0)
     curves = _curves(sweep, limit)
     critical = [c for curve in curves for order in orders for c in _crossings(curve, order, speeds)]
     critical.sort(key=lambda c: (c.speed, c.order, c.mode))
     speeds.setflags(write=False)
-    return CampbellData(speeds, float(limit), tuple(curves), tuple(critical), tuple(sweep.unstable_ranges))
+    return CampbellData(speeds, float(limit), tuple(curves), tuple(critical), tuple(sweep.unstable_ranges),
+                        tuple(orders))

@@ -90,11 +90,12 @@ def campbell_figure(data: Any, title: str = "") -> Figure:
     colours, norm = _decrement_colours()
     rpm = np.asarray(data.speeds) * RPM_PER_RAD_S
     _shade(axes, data)
-    for k in (1, 2):
-        axes.plot(rpm, k * rpm / 60.0, color="0.15", lw=0.9, ls="--" if k == 1 else "-.", zorder=1)
+    for k in data.orders:
+        axes.plot(rpm, k * rpm / 60.0, color="0.15", lw=0.9, ls=("--", "-.", ":", (0, (5, 1, 1, 1)))[(k - 1) % 4],
+                  zorder=1)
         if rpm.size and rpm[-1] > 0:
             end = min(rpm[-1], 60.0 * data.frequency_limit_hz / k)
-            axes.annotate(f"{k}x", (end, k * end / 60.0), textcoords="offset points", xytext=(-14, 4),
+            axes.annotate(f"{k}x", (end, k * end / 60.0), textcoords="offset points", xytext=(-22, -12),
                           fontsize="small")
     for curve in data.curves:
         axes.plot(curve.speeds * RPM_PER_RAD_S, curve.frequencies_hz, color="0.6", lw=0.6, zorder=1)
@@ -115,7 +116,7 @@ def campbell_figure(data: Any, title: str = "") -> Figure:
     critical = data.critical_speeds
     axes.scatter([c.speed_rpm for c in critical], [c.frequency_hz for c in critical], marker="D", s=30,
                  facecolors=["white" if c.whirl == "forward" else "0.75" for c in critical], edgecolors="black",
-                 linewidths=0.9, label="critical speed (1x, 2x)", zorder=6)
+                 linewidths=0.9, label=f"critical speed ({', '.join(f'{k}x' for k in data.orders)})", zorder=6)
     span = float(rpm[-1] - rpm[0]) if rpm.size > 1 else 1.0
     labelled: list[tuple[float, float]] = []
     for c in critical:  # forward meetings labelled, at most 12, none on top of another
