@@ -61,7 +61,7 @@ FIGURES: list[tuple[str, list[str], list[tuple[str, str]]]] = [
     ("Threshold of a parameter (`threshold --param`)",
      ["threshold", "rotors/bones_hannam.yaml", "--param", "supports.dashpot.damping", "--from", "0.5 lbf*s/in",
       "--to", "3 lbf*s/in", "--out", "{out}"],
-     [("bones_hannam-param.png", "Peak real part against the dashpot's damping and the threshold value "
+     [("bones_hannam-param-supports.dashpot.damping.png", "Peak real part against the dashpot's damping and the threshold value "
                                  "(the paper's Fig. 10).")]),
     ("Diameter scan (`diameter-scan`)",
      ["diameter-scan", "rotors/config1.yaml", "--from", "4.5 cm", "--to", "6.51 cm", "--count", "5",

@@ -438,8 +438,9 @@ def test_threshold_damping_of_appendix_a(runner, rotors, tmp_path):
     assert record["unit"] == "lbf*s/in"
     assert record["threshold_value"] == pytest.approx(1.633, rel=5e-3)  # paper: 1.63
     assert record["threshold_value_si"] == pytest.approx(record["threshold_value"] * LBF_PER_IN, rel=1e-9)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["bones-param.csv", "bones-param.png", "rotors"]
-    _, rows = read_table(tmp_path / "bones-param.csv")
+    stem = "bones-param-supports.damper.damping"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"{stem}.csv", f"{stem}.png", "rotors"]
+    _, rows = read_table(tmp_path / f"{stem}.csv")
     assert len(rows) == 5 and float(rows[0]["value"]) == pytest.approx(1.0)
     assert float(rows[0]["peak_real_per_s"]) > 0 > float(rows[-1]["peak_real_per_s"])
 
@@ -540,7 +541,7 @@ def test_bundled_appendix_a_threshold_damping(runner, tmp_path):
     record = json.loads(result.stdout)
     assert record["unit"] == "lbf*s/in"
     assert record["threshold_value"] == pytest.approx(1.633, rel=5e-3)
-    assert (tmp_path / "bones_hannam-param.png").stat().st_size > 10_000
+    assert (tmp_path / "bones_hannam-param-supports.dashpot.damping.png").stat().st_size > 10_000
 
 
 def test_bundled_bones_hannam_undamped_band(runner, tmp_path):

@@ -309,7 +309,11 @@ def _expected_outputs(segment: str) -> list[str]:
         files = [f"{stem}-sweep.csv"] + (
             [f"{stem}-real-part.png", f"{stem}-campbell.png", f"{stem}-log-decrement.png"] if plots else [])
     elif command == "threshold" and "--param" in rest:
-        files = [f"{stem}-param.csv"] + ([f"{stem}-param.png"] if plots else [])
+        import re
+
+        paths = [rest[i + 1] for i, a in enumerate(rest[:-1]) if a == "--param"]
+        name = f"{stem}-param-" + "+".join(re.sub(r"[^A-Za-z0-9._-]", "_", p) for p in paths)
+        files = [f"{name}.csv"] + ([f"{name}.png"] if plots else [])
     elif command == "threshold":
         files = ["threshold.csv"]
     elif command == "diameter-scan":
@@ -532,4 +536,4 @@ def test_extraction_rules() -> None:
     assert runnable(Example(path, 1, "scripts/batch_table1.sh", "")) == [
         "scripts/batch_table1.sh out/table1 --count 11"]
     assert _expected_outputs("asymrotor threshold r.yaml --param p --from 1 --to 2 --out o --no-plot") == [
-        "o/r-param.csv"]
+        "o/r-param-p.csv"]

@@ -80,7 +80,7 @@ WRITERS: dict[str, list[str]] = {
 WRITTEN: dict[str, set[str]] = {
     "sweep": {"r-sweep.csv", "r-real-part.png", "r-campbell.png", "r-log-decrement.png"},
     "threshold": {"threshold.csv"},
-    "param": {"r-param.csv", "r-param.png"},
+    "param": {"r-param-supports.damper.damping.csv", "r-param-supports.damper.damping.png"},
     "diameter-scan": {"r-diameter-scan.csv", "r-diameter-peak.png", "r-diameter-real-part.png"},
     "response": {"r-response.csv", "r-response.png", "r-response-2x.png", "r-orbit.png"},
 }

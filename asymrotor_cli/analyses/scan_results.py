@@ -28,7 +28,8 @@ class ParameterThresholdResult:
     Parameters
     ----------
     path : str
-        Parameter path in the rotor file, e.g. ``supports.damper.damping``.
+        Parameter path in the rotor file, e.g. ``supports.damper.damping``;
+        several moved together are joined by `` + ``.
     values : tuple of float
         Parameter values of the curve (SI).
     peak_reals : tuple of float
@@ -47,6 +48,10 @@ class ParameterThresholdResult:
         Whether every root search was certified complete.
     warnings : tuple of str
         Warnings collected on the way.
+    margins : tuple of float
+        Stability margin at each value [1/s].
+    paths : tuple of str
+        Every parameter path moved (all take each value).
     """
 
     path: str
@@ -58,6 +63,7 @@ class ParameterThresholdResult:
     complete: bool
     warnings: tuple[str, ...]
     margins: tuple[float, ...] = ()
+    paths: tuple[str, ...] = ()
 
     @property
     def threshold_value(self) -> float | None:

@@ -69,7 +69,7 @@ def scan_options(model: RotorModel, speeds: Any, method: str, frequency_factor: 
 def parameter_threshold(
     raw_data: Mapping[str, Any],
     source: str,
-    path: str,
+    path: str | Sequence[str],
     value_from: float,
     value_to: float,
     speeds: Sequence[float] | np.ndarray | None = None,
@@ -89,9 +89,11 @@ def parameter_threshold(
         The rotor file's data as read (``RotorDocument.data``).
     source : str
         Name of the rotor file, for error messages.
-    path : str
+    path : str or sequence of str
         Parameter path, e.g. ``supports.dashpot.damping`` (see
-        :func:`asymrotor_cli.rotorfile.parameters.parse_parameter_path`).
+        :func:`asymrotor_cli.rotorfile.parameters.parse_parameter_path`), or
+        several paths that take the same value together (both bearings'
+        damping).
     value_from, value_to : float
         Ends of the parameter interval, in the SI unit of the parameter.
     speeds : sequence of float or None
@@ -117,8 +119,13 @@ def parameter_threshold(
     from asymrotor_cli.rotorfile.parameters import get_parameter
 
     check_interval("parameter", value_from, value_to, count)
-    get_parameter(raw_data, path)  # a bad path fails here, before any work
-    builder = ModelBuilder(raw_data, source, (path,))
+    paths = (path,) if isinstance(path, str) else tuple(dict.fromkeys(path))
+    if not paths:
+        raise OptionError("a parameter threshold needs at least one parameter path")
+    for each in paths:
+        get_parameter(raw_data, each)  # a bad path fails here, before any work
+    label = " + ".join(paths)
+    builder = ModelBuilder(raw_data, source, paths)
     for end in (value_from, value_to):
         builder(end)  # so does a value the rotor file cannot take
     options = scan_options(model_from_data(dict(raw_data), source), speeds, method,
@@ -128,9 +135,9 @@ def parameter_threshold(
     crossings = ParameterCrossings(builder, options, values, results)
     margins = result_margins(results, options.real_tolerance)
     found = crossings.between_sign_changes(values, margins)
-    notes = incomplete_notes(lambda v: f"{path} = {v:.6g}", values, results) + crossings.warnings
+    notes = incomplete_notes(lambda v: f"{label} = {v:.6g}", values, results) + crossings.warnings
     return ParameterThresholdResult(
-        path=path,
+        path=label,
         values=tuple(float(v) for v in values),
         peak_reals=tuple(r.peak_real for r in results),
         peak_speeds=tuple(r.peak_speed for r in results),
@@ -139,6 +146,7 @@ def parameter_threshold(
         complete=all(r.complete for r in results) and not crossings.warnings,
         warnings=tuple(dict.fromkeys(notes)),
         margins=tuple(margins),
+        paths=paths,
     )
 
 

@@ -50,6 +50,7 @@ __all__ = [
     "sweep",
     "threshold",
     "register",
+    "parameter_file_stem",
 ]
 
 
@@ -179,8 +180,10 @@ def threshold(
     frequency_factor: FactorOpt = None,
     json_: JsonOpt = False,
     param: Annotated[
-        Optional[str],
-        typer.Option("--param", help="Parameter path, e.g. supports.damper.damping: find its threshold value.", show_default=False),
+        Optional[list[str]],
+        typer.Option("--param", help="Parameter path, e.g. supports.damper.damping: find its threshold value "
+                     "(give it again to move several paths together, e.g. both bearings' damping).",
+                     show_default=False, metavar="PATH"),
     ] = None,
     value_from: Annotated[
         Optional[str], typer.Option("--from", help="Start of the parameter interval, with unit, e.g. '1 lbf s/in' (a bare number only for a dimensionless parameter, or 0).", show_default=False)
@@ -206,14 +209,14 @@ def threshold(
 
     Writes OUT/threshold.csv.  With --param PATH --from V1 --to V2 finds
     instead the parameter value where the peak real part over the speed range
-    reaches zero, and writes OUT/<stem>-param.csv and OUT/<stem>-param.png.
+    reaches zero, and writes OUT/<stem>-param-<PATH>.csv and .png.
     """
     with user_errors():
         check_speed_options(from_rpm, to_rpm, count)
         _check_threshold_options(rotors, param, value_from, value_to, param_count, expect, tolerance_rpm)
         workers = worker_count(jobs)
         check_out(out, rotors)
-        if param is not None:
+        if param:
             status = _parameter_threshold(
                 rotors[0], param, value_from, value_to, param_count, from_rpm, to_rpm, count, out,
                 method.value, frequency_factor, json_, no_plot, quiet, accept_incomplete, workers,
@@ -228,12 +231,12 @@ def threshold(
         raise typer.Exit(status)
 
 
-def _check_threshold_options(rotors: Sequence[Path], param: str | None, value_from: str | None,
+def _check_threshold_options(rotors: Sequence[Path], param: Sequence[str] | None, value_from: str | None,
                              value_to: str | None, param_count: int, expect: Path | None,
                              tolerance_rpm: float) -> None:
-    if param is None and (value_from is not None or value_to is not None):
+    if not param and (value_from is not None or value_to is not None):
         raise OptionError("--from and --to give a parameter interval and need --param")
-    if param is not None:
+    if param:
         if value_from is None or value_to is None:
             raise OptionError("--param needs both --from and --to (the parameter interval, with units)")
         if len(rotors) != 1:
@@ -364,7 +367,14 @@ def _expected_key(rotor: Path, expected: dict[str, float | None]) -> str | None:
     return same_name[0] if len(same_name) == 1 else None
 
 
-def _parameter_threshold(rotor: Path, param: str, value_from: str | None, value_to: str | None,
+def parameter_file_stem(rotor: Path, paths: Sequence[str]) -> str:
+    """``<stem>-param-<path>[+<path>...]``: the parameter in the output names, so studies do not overwrite."""
+    import re
+
+    return f"{rotor.stem}-param-" + "+".join(re.sub(r"[^A-Za-z0-9._-]", "_", path) for path in paths)
+
+
+def _parameter_threshold(rotor: Path, param: Sequence[str], value_from: str | None, value_to: str | None,
                          param_count: int, from_rpm: float | None, to_rpm: float | None,
                          count: int | None, out: Path, method: str, frequency_factor: float | None,
                          json_: bool, no_plot: bool, quiet: bool, accept: bool, workers: int,
@@ -374,7 +384,12 @@ def _parameter_threshold(rotor: Path, param: str, value_from: str | None, value_
     from asymrotor_cli.rotorfile.parameters import parameter_kind
 
     document, rotor_model = read_rotor(rotor)
-    kind = parameter_kind(document.data, param)
+    paths = tuple(dict.fromkeys(param))
+    kinds = {path: parameter_kind(document.data, path) for path in paths}
+    if len(set(kinds.values())) > 1:
+        listed = ", ".join(f"{path} ({kind})" for path, kind in kinds.items())
+        raise OptionError(f"--param paths move together and must be the same kind of quantity, got {listed}")
+    kind = kinds[paths[0]]
     start, scale, unit = parse_quantity(str(value_from), kind, "--from")
     stop, _, unit_to = parse_quantity(str(value_to), kind, "--to")
     if not unit:
@@ -382,23 +397,23 @@ def _parameter_threshold(rotor: Path, param: str, value_from: str | None, value_
     if start == stop:
         raise OptionError(f"--from and --to give the same value ({value_from} = {value_to})")
     speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, count, scan=True)
-    with progress_bar(f"{param} on {rotor.name}", quiet) as progress:
+    with progress_bar(f"{' + '.join(paths)} on {rotor.name}", quiet) as progress:
         result = scans.parameter_threshold(
-            document.data, document.path, param, start, stop, speeds, count=param_count,
+            document.data, document.path, paths, start, stop, speeds, count=param_count,
             method=method, frequency_factor=frequency_factor, workers=workers, progress=progress,
         )
     from asymrotor_cli.rotorfile.units import SI_UNITS
 
     unit_label = unit or SI_UNITS[kind]
     files: dict[Path, bytes | str] = {
-        out / f"{rotor.stem}-param.csv": csv_tables.parameter_csv(result, rotor_source(document), method,
+        out / f"{parameter_file_stem(rotor, paths)}.csv": csv_tables.parameter_csv(result, rotor_source(document), method,
                                                               unit_label, scale, speeds)
     }
     if not no_plot:
         from asymrotor_cli.outputs import plots
 
-        files[out / f"{rotor.stem}-param.{plot_format}"] = plots.parameter_png(
-            result, unit_label, scale, title=f"{rotor_model.name or rotor.stem}: peak real part vs {param}",
+        files[out / f"{parameter_file_stem(rotor, paths)}.{plot_format}"] = plots.parameter_png(
+            result, unit_label, scale, title=f"{rotor_model.name or rotor.stem}: peak real part vs {result.path}",
             fmt=plot_format)
     written = atomic_files.write_files(files)
     if json_:
