@@ -21,11 +21,12 @@ import os
 for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
 
+import re
 import sys
 from typing import Annotated, Any
 
 import typer
-from typer.core import TyperGroup
+from typer.core import TyperCommand, TyperGroup
 
 from asymrotor_cli import __version__
 from asymrotor_cli.cli.common import (
@@ -167,6 +168,39 @@ stability_map.register(app)  # map
 response.register(app)  # response
 halfpower.register(app)  # halfpower
 report.register(app)  # report
+
+
+#: How a value is named in the help text: the shell's words, not Python's types.
+_VALUE_NAMES = {"float": "NUMBER", "int": "INTEGER", "str": "TEXT", "path": "PATH", "Path": "PATH",
+                "list[Path]": "PATH...", "list[str]": "TEXT", "list[float]": "NUMBER", "list[int]": "INTEGER"}
+
+
+def plain_value_names(text: str) -> str:
+    """Help text with typer's Python type hints (``<float>``, ``<list[Path]>``) as NUMBER, PATH... and so on.
+
+    The spaces after a name are adjusted so that the help column stays where it was.
+    """
+    def name(match: re.Match[str]) -> str:
+        token, spaces = match[0][: len(match[0]) - len(match[2])], match[2]
+        inner = match[1]
+        plain = _VALUE_NAMES.get(inner) or (f"[{inner}]" if "|" in inner else token)
+        if not spaces:
+            return plain
+        return plain + " " * max(2 if len(spaces) >= 2 else 1, len(spaces) + len(token) - len(plain))
+
+    return re.sub(r"<([A-Za-z_\[\]|.-]+)>( *)", name, text)
+
+
+class _PlainHelpCommand(TyperCommand):
+    """A command whose help names its values the shell way (NUMBER, INTEGER, TEXT, PATH)."""
+
+    def get_help(self, ctx: Any) -> str:  # noqa: D102
+        return plain_value_names(super().get_help(ctx))
+
+
+for _command in app.registered_commands:  # typer's default command class, with plain value names
+    if _command.cls in (None, TyperCommand):
+        _command.cls = _PlainHelpCommand
 
 
 def main() -> None:

@@ -186,6 +186,7 @@ def _eig_text(rotor: Path, root_set: Any) -> str:
     lines = [
         f"{rotor.name} at {root_set.speed * RPM_PER_RAD_S:.6g} rpm: {len(root_set.roots)} roots "
         f"(method {root_set.method}, search {state}, |Im S| <= {root_set.region.max_imag:.6g} rad/s)",
+        "  each conjugate pair is listed once, with Im S >= 0: its mirror S* is a root too and is left out",
         f"  {'real_per_s':>13} {'imag_rot_rad_s':>15} {'whirl_hz':>11} {'whirl':>9} {'log_dec':>10} {'zeta':>10}",
     ]
     for r in root_set.roots:

@@ -35,7 +35,6 @@ from asymrotor_cli.cli.options import (
     OutOpt,
     PlotFormat,
     QuietOpt,
-    RotorArg,
     ToRpmOpt,
     check_out,
     check_scan_count,
@@ -55,7 +54,7 @@ __all__ = [
 
 
 def sweep(
-    rotor: RotorArg,
+    rotors: Annotated[list[Path], typer.Argument(help="Rotor files (YAML).", metavar="ROTOR", show_default=False)],
     from_rpm: FromRpmOpt = None,
     to_rpm: ToRpmOpt = None,
     count: Annotated[
@@ -64,6 +63,7 @@ def sweep(
     out: OutOpt = Path("."),
     method: MethodOpt = Method.tmm,
     frequency_factor: FactorOpt = None,
+    json_: JsonOpt = False,
     no_plot: NoPlotOpt = False,
     plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
@@ -72,39 +72,70 @@ def sweep(
     """Roots over a speed range, tracked into modes: CSV table, Fig. 5 and Campbell plots.
 
     Writes OUT/<stem>-sweep.csv, OUT/<stem>-real-part.png,
-    OUT/<stem>-campbell.png and OUT/<stem>-log-decrement.png.
+    OUT/<stem>-campbell.png and OUT/<stem>-log-decrement.png for each rotor
+    file (all files are read and checked before any work, and every output is
+    written at the end).
     """
     with user_errors():
         check_speed_options(from_rpm, to_rpm, count)
-        check_out(out, [rotor])
-        document, rotor_model = read_rotor(rotor)
-        speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, count)
-        from asymrotor_cli.analyses import stability
-        from asymrotor_cli.outputs import atomic_files, csv_tables
+        check_out(out, rotors)
+        stems = [r.stem for r in rotors]
+        repeated = sorted({s for s in stems if stems.count(s) > 1})
+        if repeated:
+            raise OptionError(f"two rotor files would write the same outputs ({', '.join(repeated)}): give "
+                              "files with different names")
+        read = [read_rotor(rotor) for rotor in rotors]
+        grids = [speeds_from_options(rotor_model, from_rpm, to_rpm, count) for _, rotor_model in read]
+        from asymrotor_cli.outputs import atomic_files
 
-        with progress_bar(f"sweep {rotor.name}", quiet) as progress:
-            result = stability.sweep(rotor_model, speeds, method=method.value,
-                                    frequency_factor=frequency_factor, progress=progress)
-        from asymrotor_cli.analyses.campbell import campbell_data
-
-        campbell = campbell_data(result)
-        stem = rotor.stem
-        files: dict[Path, bytes | str] = {out / f"{stem}-sweep.csv": csv_tables.sweep_csv(result, rotor_source(document))}
-        if not no_plot:
-            from asymrotor_cli.outputs import campbell_plots, plots
-
-            title, fmt = f"{rotor_model.name or stem}: ", plot_format.value
-            files[out / f"{stem}-real-part.{fmt}"] = plots.real_part_png(
-                result, title=title + "real part of the roots", fmt=fmt)
-            files[out / f"{stem}-campbell.{fmt}"] = campbell_plots.campbell_png(
-                campbell, title=title + "Campbell diagram", fmt=fmt)
-            files[out / f"{stem}-log-decrement.{fmt}"] = campbell_plots.log_decrement_png(
-                campbell, title=title + "log decrement of the modes", fmt=fmt)
+        files: dict[Path, bytes | str] = {}
+        results = []
+        for rotor, (document, rotor_model), speeds in zip(rotors, read, grids):
+            result, campbell, outputs = _sweep_one(rotor, document, rotor_model, speeds, out, method.value,
+                                                   frequency_factor, no_plot, plot_format.value, quiet)
+            files.update(outputs)
+            results.append((rotor, rotor_model, result, campbell, list(outputs)))
         written = atomic_files.write_files(files)
-        echo(_sweep_summary(rotor, result, written, _range_basis(rotor_model, to_rpm), campbell), quiet)
-        status = report_verdict(result, result.warnings, accept_incomplete)
+        if json_:
+            from asymrotor_cli.outputs.json_records import sweep_record, to_json
+
+            typer.echo(to_json([sweep_record(str(rotor), result) for rotor, _, result, _, _ in results]), nl=False)
+        status = 0
+        for rotor, rotor_model, result, campbell, names in results:
+            if not json_:
+                echo(_sweep_summary(rotor, result, [p for p in written if p in names],
+                                    _range_basis(rotor_model, to_rpm), campbell), quiet)
+            status = max(status, report_verdict(result, result.warnings, accept_incomplete))
     if status:
         raise typer.Exit(status)
+
+
+def _sweep_one(rotor: Path, document: Any, rotor_model: Any, speeds: Any, out: Path, method: str,
+               frequency_factor: float | None, no_plot: bool, fmt: str, quiet: bool
+               ) -> tuple[Any, Any, dict[Path, bytes | str]]:
+    """One rotor's sweep, its Campbell data and its output files (not yet written)."""
+    from asymrotor_cli.analyses import stability
+    from asymrotor_cli.outputs import csv_tables
+
+    with progress_bar(f"sweep {rotor.name}", quiet) as progress:
+        result = stability.sweep(rotor_model, speeds, method=method,
+                                 frequency_factor=frequency_factor, progress=progress)
+    from asymrotor_cli.analyses.campbell import campbell_data
+
+    campbell = campbell_data(result)
+    stem = rotor.stem
+    files: dict[Path, bytes | str] = {out / f"{stem}-sweep.csv": csv_tables.sweep_csv(result, rotor_source(document))}
+    if not no_plot:
+        from asymrotor_cli.outputs import campbell_plots, plots
+
+        title = f"{rotor_model.name or stem}: "
+        files[out / f"{stem}-real-part.{fmt}"] = plots.real_part_png(
+            result, title=title + "real part of the roots", fmt=fmt)
+        files[out / f"{stem}-campbell.{fmt}"] = campbell_plots.campbell_png(
+            campbell, title=title + "Campbell diagram", fmt=fmt)
+        files[out / f"{stem}-log-decrement.{fmt}"] = campbell_plots.log_decrement_png(
+            campbell, title=title + "log decrement of the modes", fmt=fmt)
+    return result, campbell, files
 
 
 def _range_basis(rotor_model: Any, to_rpm: float | None) -> str | None:

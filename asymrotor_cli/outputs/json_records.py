@@ -27,6 +27,7 @@ __all__ = [
     "eig_record",
     "floquet_record",
     "threshold_record",
+    "sweep_record",
     "parameter_record",
     "diameter_scan_record",
     "model_record",
@@ -136,6 +137,22 @@ def floquet_record(result: Any) -> dict[str, Any]:
             }
             for i in order
         ],
+    }
+
+
+def sweep_record(file: str, result: Any) -> dict[str, Any]:
+    """One file's sweep, for ``sweep --json``: the verdict, the ranges and every root by speed and mode."""
+    return {
+        "file": file,
+        "method": result.method,
+        "stable": result.stable,
+        "verdict_certified": result.verdict_certified,
+        "complete": result.complete,
+        "unstable_ranges_rpm": [[_finite(r.start_rpm), _finite(r.end_rpm)] for r in result.unstable_ranges],
+        "speeds_rpm": [float(s) * RPM_PER_RAD_S for s in result.speeds],
+        "roots": [{"speed_rpm": float(speed) * RPM_PER_RAD_S, "mode": int(mode), **root_record(root)}
+                  for speed, mode, root in result.mode_rows()],
+        "warnings": list(result.warnings),
     }
 
 
