@@ -222,7 +222,7 @@ def _x_minus_sin(x: float) -> float:
 
 
 def circle_with_flats(
-    major_diameter: float, across_flats: float, poisson_ratio: float
+    major_diameter: float, across_flats: float, poisson_ratio: float, inner_diameter: float = 0.0
 ) -> SectionProperties:
     """Exact section properties of a circle with two parallel flats.
 
@@ -247,12 +247,17 @@ def circle_with_flats(
         Distance h between the flats, ``0 < h <= D`` [m].
     poisson_ratio : float
         Poisson's ratio of the material [-].
+    inner_diameter : float
+        Diameter d of a concentric bore, ``0 <= d < D`` [m]; the material
+        removed is the bore's part between the flats (the whole bore when
+        ``d <= h``), itself a circle with flats, so the properties stay exact.
 
     Returns
     -------
     SectionProperties
         Exact area and second moments; the shear coefficient is Cowper's
-        solid-circle value (an approximation, see the module docstring).
+        solid-circle value, or his hollow-circle value for ``d / D`` when bored
+        (an approximation, see the module docstring).
     """
     major_diameter = _positive("major_diameter", major_diameter)
     across_flats = _positive("across_flats", across_flats)
@@ -260,6 +265,19 @@ def circle_with_flats(
         raise ValueError(
             f"across_flats ({across_flats!r} m) must not exceed major_diameter "
             f"({major_diameter!r} m): the flats cannot be wider apart than the circle"
+        )
+    inner_diameter = _as_float("inner_diameter", inner_diameter)
+    if not 0.0 <= inner_diameter < major_diameter:
+        raise ValueError(f"inner_diameter ({inner_diameter!r} m) must be at least 0 and below the major "
+                         f"diameter ({major_diameter!r} m)")
+    if inner_diameter > 0.0:
+        outer = circle_with_flats(major_diameter, across_flats, poisson_ratio)
+        bore = circle_with_flats(inner_diameter, min(across_flats, inner_diameter), poisson_ratio)
+        return SectionProperties(
+            outer.area - bore.area,
+            outer.second_moment_1 - bore.second_moment_1,
+            outer.second_moment_2 - bore.second_moment_2,
+            cowper_hollow_circle(inner_diameter / major_diameter, poisson_ratio),
         )
     radius = major_diameter / 2.0
     # atan2 with the factored cosine stays accurate as h -> D, where asin is steep.

@@ -136,7 +136,19 @@ def section_properties(section: Section, material: Material) -> sections.Section
     elif shape.type == "hollow":
         props = sections.hollow_circle(shape.outer_diameter, shape.inner_diameter, nu)
     elif shape.type == "flats":
-        props = sections.circle_with_flats(shape.major_diameter, shape.across_flats, nu)
+        props = sections.circle_with_flats(shape.major_diameter, shape.across_flats, nu, shape.inner_diameter)
+    elif shape.type in ("keyway", "slotted"):
+        # both layouts are symmetric about principal axis 1 (the keyway's centre line, the interpolar
+        # axis), so it is principal by symmetry and the section's angle stands as given
+        from asymrotor_cli.model import slotted_sections
+
+        if shape.type == "keyway":
+            slots = slotted_sections.keyway_slots(shape.width, shape.depth, shape.count)
+        else:
+            slots = slotted_sections.two_pole_slots(shape.slot_width, shape.slot_depth, shape.slots_per_zone,
+                                                    shape.slot_pitch)
+        # the shape's validator has checked that the slots fit (SlottedShape, KeywayShape)
+        props = slotted_sections.circle_with_slots(shape.diameter, slots, nu, shape.inner_diameter).properties
     else:
         props = sections.SectionProperties(
             shape.area,

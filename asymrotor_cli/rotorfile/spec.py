@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import typing
 from collections.abc import Mapping
-from typing import Annotated, Any, Literal, Union
+from typing import Any
 
 from pydantic import (
     Field,
@@ -25,18 +25,25 @@ from asymrotor_cli.rotorfile.quantities import (
     Mass,
     Modulus,
     Name,
-    NonNegativeLength,
     PathError,
-    PositiveArea,
     PositiveLength,
     PositiveRatio,
-    PositiveSecondMoment,
     PositiveSpeed,
     Ratio,
     Speed,
     Unbalance_,
     bounded_text,
     rpm_text,
+)
+from asymrotor_cli.rotorfile.section_shapes import (
+    SHAPE_TYPES,
+    CircleShape,
+    ExplicitShape,
+    FlatsShape,
+    HollowShape,
+    KeywayShape,
+    Shape,
+    SlottedShape,
 )
 from asymrotor_cli.rotorfile.supports import Support
 
@@ -47,6 +54,8 @@ __all__ = [
     "HollowShape",
     "FlatsShape",
     "ExplicitShape",
+    "KeywayShape",
+    "SlottedShape",
     "SHAPE_TYPES",
     "Shape",
     "Section",
@@ -131,80 +140,6 @@ class Station(FrozenModel):
                 "check that the two are not swapped",
             )
         return self
-
-
-def _kappa_field() -> Any:
-    return Field(
-        None, description="Timoshenko shear coefficient kappa [-], overrides the shape's own"
-    )
-
-
-class CircleShape(FrozenModel):
-    """A solid circular section."""
-
-    type: Literal["circle"]
-    diameter: PositiveLength = Field(description="diameter [m]")
-    shear_coefficient: PositiveRatio | None = _kappa_field()
-
-
-class HollowShape(FrozenModel):
-    """A circular tube."""
-
-    type: Literal["hollow"]
-    outer_diameter: PositiveLength = Field(description="outer diameter [m]")
-    inner_diameter: NonNegativeLength = Field(description="inner diameter, below the outer [m]")
-    shear_coefficient: PositiveRatio | None = _kappa_field()
-
-    @model_validator(mode="after")
-    def _inner_below_outer(self) -> HollowShape:
-        if self.inner_diameter >= self.outer_diameter:
-            raise PathError(
-                ("inner_diameter",),
-                f"expected an inner diameter below the outer diameter ({self.outer_diameter:.6g} m), "
-                f"got {self.inner_diameter:.6g} m",
-            )
-        return self
-
-
-class FlatsShape(FrozenModel):
-    """A circle with two parallel flats; principal axis 1 is normal to the flats."""
-
-    type: Literal["flats"]
-    major_diameter: PositiveLength = Field(description="diameter of the remaining circular arcs [m]")
-    across_flats: PositiveLength = Field(
-        description="distance between the flats, at most the major diameter [m]"
-    )
-    shear_coefficient: PositiveRatio | None = _kappa_field()
-
-    @model_validator(mode="after")
-    def _flats_inside_circle(self) -> FlatsShape:
-        if self.across_flats > self.major_diameter:
-            raise PathError(
-                ("across_flats",),
-                f"expected the distance across the flats to be at most the major diameter "
-                f"({self.major_diameter:.6g} m), got {self.across_flats:.6g} m",
-            )
-        return self
-
-
-class ExplicitShape(FrozenModel):
-    """A section given by its properties."""
-
-    type: Literal["explicit"]
-    area: PositiveArea = Field(description="area [m^2]")
-    second_moment_xi: PositiveSecondMoment = Field(
-        description="second moment governing deflection along principal axis 1 [m^4]"
-    )
-    second_moment_eta: PositiveSecondMoment = Field(
-        description="second moment governing deflection along principal axis 2 [m^4]"
-    )
-    shear_coefficient: PositiveRatio | None = _kappa_field()
-
-
-SHAPE_TYPES: tuple[str, ...] = ("circle", "hollow", "flats", "explicit")
-Shape = Annotated[
-    Union[CircleShape, HollowShape, FlatsShape, ExplicitShape], Field(discriminator="type")
-]
 
 
 class Section(FrozenModel):
