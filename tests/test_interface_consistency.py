@@ -80,3 +80,33 @@ def test_eig_says_conjugates_are_left_out():
     done = CliRunner().invoke(app, ["eig", str(BONES), "--speed-rpm", "9000"])
     assert done.exit_code == 0
     assert "each conjugate pair is listed once" in done.stdout
+
+
+def test_response_prints_json(tmp_path):
+    """``response --json``: per station the 1x and 2x amplitudes of the API's result, null where unstable."""
+    import math
+
+    import numpy as np
+
+    from asymrotor_cli.analyses.response import forced_response
+    from asymrotor_cli.analyses.speed_grids import default_speed_grid
+    from asymrotor_cli.cli.response import parse_unbalance
+    from asymrotor_cli.rotorfile.loading import load_rotor
+
+    rotor = ROOT / "rotors" / "config4.yaml"
+    done = CliRunner().invoke(app, ["response", str(rotor), "--unbalance", "center:50 g mm", "--count", "5",
+                                    "--station", "center", "--json", "--no-plot", "--out", str(tmp_path)])
+    assert done.exit_code == 0, done.stderr
+    record = json.loads(done.stdout)
+    model = load_rotor(rotor)
+    result = forced_response(model, default_speed_grid(model, count=5),
+                             unbalances=(parse_unbalance("center:50 g mm", model),),
+                             stations=(["center" == s.name for s in model.stations].index(True),))
+    (station,) = record["stations"]
+    assert station["name"] == "center"
+    for written, expected in zip(station["synchronous_amplitude_m"], result.synchronous_amplitude[:, 0]):
+        if written is None:
+            assert not math.isfinite(expected) or np.isnan(expected)
+        else:
+            assert written == pytest.approx(expected, rel=1e-12)
+    assert len(record["speeds_rpm"]) == 5 and len(record["steady_state"]) == 5

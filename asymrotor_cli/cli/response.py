@@ -39,6 +39,7 @@ from asymrotor_cli.cli.common import (
 from asymrotor_cli.cli.options import (
     FormatOpt,
     FromRpmOpt,
+    JsonOpt,
     Method,
     NoPlotOpt,
     OutOpt,
@@ -170,6 +171,7 @@ def response(
     frequency_factor: Annotated[Optional[float], typer.Option(
         "--frequency-factor", help="Stability check: roots with whirl frequency below this times the "
         "top speed. Default: rotor file, else 2.", show_default=False)] = None,
+    json_: JsonOpt = False,
     no_plot: NoPlotOpt = False,
     plot_format: FormatOpt = PlotFormat.png,
     quiet: QuietOpt = False,
@@ -191,7 +193,7 @@ def response(
         document, model = read_rotor(rotor)
         status = _run_response(rotor, document, model, from_rpm, to_rpm, count, out, unbalance, station,
                                acceleration, orbit_rpm, method.value, frequency_factor, no_plot, quiet,
-                               accept_incomplete, plot_format.value)
+                               accept_incomplete, plot_format.value, json_)
     if status:
         raise typer.Exit(status)
 
@@ -200,7 +202,7 @@ def _run_response(rotor: Path, document: Any, model: Any, from_rpm: float | None
                   count: int | None, out: Path, unbalance: Sequence[str] | None,
                   station: Sequence[str] | None, gravity: float, orbit_rpm: float | None, method: str,
                   frequency_factor: float | None, no_plot: bool, quiet: bool, accept: bool,
-                  plot_format: str = "png") -> int:
+                  plot_format: str = "png", json_: bool = False) -> int:
     from asymrotor_cli.analyses import response as resp
     from asymrotor_cli.analyses.speed_grids import default_speed_grid
     from asymrotor_cli.outputs.atomic_files import write_files
@@ -232,7 +234,12 @@ def _run_response(rotor: Path, document: Any, model: Any, from_rpm: float | None
         files.update(_response_plots(rotor, out, model, result, orbit_speed, gravity, method,
                                      frequency_factor, plot_format))
     written = write_files(files)
-    echo(_response_summary(rotor, result, origin, orbit_speed, written), quiet)
+    if json_:
+        from asymrotor_cli.outputs.json_records import response_record, to_json
+
+        typer.echo(to_json(response_record(str(rotor), result)), nl=False)
+    else:
+        echo(_response_summary(rotor, result, origin, orbit_speed, written), quiet)
     return report_incomplete(result.complete, result.warnings, accept, INCOMPLETE_STABILITY_CHECK)
 
 

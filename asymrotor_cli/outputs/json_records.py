@@ -28,6 +28,7 @@ __all__ = [
     "floquet_record",
     "threshold_record",
     "sweep_record",
+    "response_record",
     "parameter_record",
     "diameter_scan_record",
     "model_record",
@@ -152,6 +153,34 @@ def sweep_record(file: str, result: Any) -> dict[str, Any]:
         "speeds_rpm": [float(s) * RPM_PER_RAD_S for s in result.speeds],
         "roots": [{"speed_rpm": float(speed) * RPM_PER_RAD_S, "mode": int(mode), **root_record(root)}
                   for speed, mode, root in result.mode_rows()],
+        "warnings": list(result.warnings),
+    }
+
+
+def response_record(file: str, result: Any) -> dict[str, Any]:
+    """One file's forced response, for ``response --json``: per station the amplitudes [m] and phases [deg]
+    of the 1x and 2x whirl and the sag, speed by speed (null where no steady state exists)."""
+    def column(values: Any) -> list[float | None]:
+        return [_finite(v) for v in np.asarray(values, dtype=float)]
+
+    stations = []
+    for j, name in enumerate(result.station_names):
+        stations.append({
+            "name": name,
+            "synchronous_amplitude_m": column(result.synchronous_amplitude[:, j]),
+            "synchronous_phase_deg": column(result.synchronous_phase_deg[:, j]),
+            "twice_amplitude_m": column(result.twice_amplitude[:, j]),
+            "twice_phase_deg": column(result.twice_phase_deg[:, j]),
+            "sag_m": column(np.abs(result.sag[:, j])),
+        })
+    return {
+        "file": file,
+        "speeds_rpm": [float(s) * RPM_PER_RAD_S for s in result.speeds],
+        "steady_state": list(result.steady),
+        "unstable_ranges_rpm": [[_finite(r.start_rpm), _finite(r.end_rpm)] for r in result.unstable_ranges],
+        "gravity_m_per_s2": result.gravity,
+        "complete": result.complete,
+        "stations": stations,
         "warnings": list(result.warnings),
     }
 
