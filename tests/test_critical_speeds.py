@@ -171,8 +171,8 @@ def read_rows(path: Path) -> list[dict[str, str]]:
 
 def test_critical_command_writes_the_table_and_the_map(tmp_path):
     """``asymrotor critical`` on rotors/bones_hannam.yaml: the table's rows are the API's (undamped speeds to
-    the 12 digits written, the shared damped peak and its AF), the map CSV and the plotted lines are the
-    map's speeds; --min-operating-rpm without --max is refused."""
+    the 12 digits written, the damped peaks and their AF), the map CSV and the plotted lines are the map's
+    speeds; --min-operating-rpm without --max is refused."""
     rotor = ROOT / "rotors" / "bones_hannam.yaml"
     runner = CliRunner()
     done = runner.invoke(app, ["critical", str(rotor), "--out", str(tmp_path), "--min-operating-rpm", "3000",
@@ -187,7 +187,9 @@ def test_critical_command_writes_the_table_and_the_map(tmp_path):
         assert float(written["damped_rpm"]) == pytest.approx(row.peak_speed * RPM, rel=1e-11)
         assert float(written["amplification_factor"]) == pytest.approx(row.amplification_factor, rel=1e-11)
         assert written["meets_api_617"] == "true"
-    assert rows[0]["damped_rpm"] == rows[1]["damped_rpm"]  # one peak between the two principal criticals
+    # each principal plane excited in its own direction: both damped peaks between the two undamped criticals
+    for row in rows:
+        assert float(rows[0]["undamped_rpm"]) < float(row["damped_rpm"]) < float(rows[1]["undamped_rpm"])
     assert "meets" in done.stdout
     from asymrotor_cli.outputs.critical_plots import critical_map_figure
 

@@ -263,3 +263,12 @@ def test_modes_json_and_refusals(tmp_path):
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+def test_a_double_root_is_one_mode_with_its_multiplicity():
+    """A round rotor at standstill has each natural frequency twice (both planes): ``modes`` lists it once,
+    multiplicity 2, and the next mode is the next frequency (before: the same shape twice)."""
+    result = mode_shapes(flexible_rotor(flat_ratio=1.0, bearing_damping=0.0), 0.0, 3, frequency_factor=8.0)
+    frequencies = [m.root.whirl_frequency_hz for m in result.modes]
+    assert [m.multiplicity for m in result.modes] == [2, 2, 2]
+    assert frequencies == sorted(frequencies) and len(set(np.round(frequencies, 6))) == 3

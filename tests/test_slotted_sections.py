@@ -126,12 +126,27 @@ def test_overlapping_slots_and_slots_into_the_bore_are_refused():
         circle_with_slots(0.06, keyway_slots(0.01, 0.02, 1), NU, 0.03)
     with pytest.raises(ValueError, match="corners"):
         slot_integrals(0.05, 0.099, 0.0001)
+    with pytest.raises(ValueError, match="two separate pieces"):
+        circle_with_flats(0.0572, 0.0448, NU, 0.05)
 
 
-@pytest.mark.parametrize("major, across, inner", [(0.0572, 0.0448, 0.02), (0.0572, 0.0448, 0.05),
-                                                  (0.1, 0.05, 0.07)])
+def test_slots_apart_are_accepted_even_when_close():
+    """The overlap test is the slots' exact angular extent atan((w/2) / (R - depth)): slots 60 deg apart
+    whose extents (2 x 27.7 deg) leave a gap are accepted (a chord test at sin(30 deg) refused them);
+    opposite keyways never overlap, however wide."""
+    radius, bottom, half = 0.05, 0.04, 0.021
+    slots = (Slot(0.0, 2 * half, radius - bottom), Slot(math.radians(60), 2 * half, radius - bottom))
+    assert 2 * math.degrees(math.atan2(half, bottom)) < 60
+    section = circle_with_slots(2 * radius, slots, NU)
+    area, small, large, _ = integrated(2 * radius, slots)
+    assert section.properties.area == pytest.approx(area, rel=1e-10)
+    circle_with_slots(0.1, keyway_slots(0.09, 0.03, 2), NU)  # c = 0.02 < w/2: still apart
+
+
+@pytest.mark.parametrize("major, across, inner", [(0.0572, 0.0448, 0.02), (0.0572, 0.0448, 0.0447),
+                                                  (0.1, 0.05, 0.001)])
 def test_bored_flats_are_the_quadrature(major, across, inner):
-    """Flats with a bore narrower and wider than the distance across the flats (then the flats cut into it)."""
+    """Flats with a bore (narrower than the distance across the flats, which a wider one would cut open)."""
     section = circle_with_flats(major, across, NU, inner)
     outer, bore, half = major / 2, inner / 2, across / 2
 

@@ -4,8 +4,10 @@ For each undamped critical speed in the range
 (:func:`~asymrotor_cli.analyses.undamped_criticals.undamped_critical_speeds`)
 the damped rotor's steady response is computed around it
 (:func:`~asymrotor_cli.analyses.response.forced_response`): for 1x an
-unbalance at the station where the undamped mode moves most (the placement
-API 684 asks for; the amplification factor does not depend on its size),
+unbalance at the station where the undamped mode moves most, in the direction
+it moves there (the placement API 684 asks for; on an asymmetric shaft each
+principal plane's critical speed is excited in its own plane; the
+amplification factor does not depend on the unbalance's size),
 for 2x the rotor's own weight (gravity on an asymmetric shaft excites twice
 per revolution).  The peak of that response is the damped critical speed, and
 its half-power points ``N1 < N2`` (amplitude ``peak / sqrt 2``,
@@ -182,6 +184,11 @@ def _bounds(amplitude: np.ndarray, peak: int) -> tuple[int, int]:
     return low, high
 
 
+def _excitation(critical: UndampedCritical) -> tuple[int, tuple[int, float]]:
+    """(order, (station, unbalance direction)) of the response that excites ``critical``."""
+    return critical.order, (critical.peak_station, critical.peak_direction if critical.order == 1 else 0.0)
+
+
 class _Responses:
     """The response curves that excite each critical speed, over the whole range.
 
@@ -196,7 +203,9 @@ class _Responses:
 
         self.model = model
         self.speeds = speeds
-        self._stations = sorted({c.peak_station for c in criticals})
+        # one 1x excitation per (station, direction): an unbalance along the undamped mode's motion there
+        self._stations = sorted({(c.peak_station, c.peak_direction) for c in criticals if c.order == 1}
+                                | {(c.peak_station, 0.0) for c in criticals if c.order == 2})
         self._twice = any(c.order == 2 for c in criticals)
         self._curves = self._compute(speeds, threshold(model, speeds))
 
@@ -217,25 +226,25 @@ class _Responses:
             if steady[k] is False:
                 continue
             matrices = system_matrices(self.model, float(speed))
-            loads = np.column_stack([unbalance_load(self.model, float(speed), (Unbalance(s, TEST_UNBALANCE, 0.0),))
-                                     for s in self._stations])
+            loads = np.column_stack([unbalance_load(self.model, float(speed), (Unbalance(s, TEST_UNBALANCE, angle),))
+                                     for s, angle in self._stations])
             q = solve_steady(matrices[2], loads)
-            for column, station in enumerate(self._stations):
+            for column, (station, angle) in enumerate(self._stations):
                 # the rotor-frame deflection is a circular forward whirl of this radius
-                curves[(1, station)][k] = abs(q[DOFS * station, column] + 1j * q[DOFS * station + 1, column])
+                curves[(1, (station, angle))][k] = abs(q[DOFS * station, column] + 1j * q[DOFS * station + 1, column])
             if self._twice:
                 _, twice = gravity_response(self.model, float(speed), STANDARD_GRAVITY, matrices)
-                for station in self._stations:
-                    curves[(2, station)][k] = abs(twice[station])
+                for station, angle in self._stations:
+                    curves[(2, (station, angle))][k] = abs(twice[station])
         return curves
 
     def curve(self, critical: UndampedCritical, speeds: np.ndarray | None = None) -> np.ndarray:
         """The critical's response at its station [m], on the range or on other ``speeds``."""
         if speeds is None:
-            return self._curves[(critical.order, critical.peak_station)]
+            return self._curves[_excitation(critical)]
         from asymrotor_cli.analyses.stability import threshold
 
-        return self._compute(speeds, threshold(self.model, speeds))[(critical.order, critical.peak_station)]
+        return self._compute(speeds, threshold(self.model, speeds))[_excitation(critical)]
 
 
 def _no_peak_reason(speeds: np.ndarray, amplitude: np.ndarray, speed: float) -> str:
@@ -284,8 +293,8 @@ def _damped_row(responses: _Responses, critical: UndampedCritical,
         reading = half_power(curve_speeds, curve)
         band = reading.half_power_hz[1] - reading.half_power_hz[0]
         if band < MIN_BAND_STEPS * (speeds[1] - speeds[0]):  # a sharp peak: resolve it again
-            curve_speeds = np.linspace(reading.half_power_hz[0] - band, reading.half_power_hz[1] + band,
-                                       RESPONSE_POINTS)
+            curve_speeds = np.linspace(max(reading.half_power_hz[0] - band, 0.5 * reading.half_power_hz[0]),
+                                       reading.half_power_hz[1] + band, RESPONSE_POINTS)
             curve = responses.curve(critical, curve_speeds)
             reading = half_power(curve_speeds, curve)
     except CurveError:

@@ -48,6 +48,9 @@ __all__ = [
 ]
 
 
+#: Roots closer than this (relative to |S|, or absolute below |S| = 1 1/s) are
+#: copies of one multiple root and are shown once.
+SAME_ROOT = 1e-9
 #: Decimals [deg] to which phases are given (far below any physical meaning).
 PHASE_DECIMALS = 9
 #: A station moving less than this fraction of the mode's largest
@@ -79,12 +82,17 @@ class ModeShape:
         Share of each station's motion in forward-whirling fixed-frame
         components, shape (N,), 0..1 [-]; NaN at a station that does not
         move (see :func:`station_forward_shares`).
+    multiplicity : int
+        How many roots share this value (a round rotor's two planes at
+        standstill): then any combination of their shapes is a shape too, and
+        the one given is one of them, not the only one.
     """
 
     root: Root
     translations: np.ndarray
     slopes: np.ndarray
     forward_shares: np.ndarray
+    multiplicity: int = 1
 
     @property
     def amplitudes(self) -> np.ndarray:
@@ -274,7 +282,16 @@ def mode_shapes(
         )
     root_set = eig_roots(model, speed, method=method, frequency_factor=frequency_factor)
     roots = root_set.roots
-    chosen = [roots[i] for i in least_stable_order(root_set)[: int(count)]]
+    chosen: list[Root] = []
+    copies: list[int] = []
+    for i in least_stable_order(root_set):  # a multiple root once, with its multiplicity
+        value = roots[i].value
+        same = [k for k, root in enumerate(chosen) if abs(root.value - value) <= SAME_ROOT * max(abs(value), 1.0)]
+        if same:
+            copies[same[0]] += 1
+        elif len(chosen) < int(count):
+            chosen.append(roots[i])
+            copies.append(1)
     values = np.array([r.value for r in chosen], dtype=complex)
     if values.size:
         shapes = _chain_shapes if method == "tmm" else _dense_shapes
@@ -282,11 +299,11 @@ def mode_shapes(
     else:
         translations = slopes = np.zeros((0, model.station_count, 2), dtype=complex)
     modes = []
-    for root, translation, slope in zip(chosen, translations, slopes):
+    for root, translation, slope, multiplicity in zip(chosen, translations, slopes, copies):
         translation, slope = _normalised(translation, slope)
         translation.setflags(write=False)
         slope.setflags(write=False)
         shares = station_forward_shares(root.value, translation, speed)
         shares.setflags(write=False)
-        modes.append(ModeShape(root, translation, slope, shares))
+        modes.append(ModeShape(root, translation, slope, shares, multiplicity))
     return ModeShapeResult(model, float(speed), tuple(modes), root_set, method)

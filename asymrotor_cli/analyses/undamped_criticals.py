@@ -53,6 +53,10 @@ __all__ = [
 
 #: Critical speeds closer than this (relative) are one of multiplicity > 1.
 SAME_SPEED = 1e-9
+#: Amplitudes within this fraction of the largest are tied: the first of them
+#: (lowest station, xi before eta) is taken, so that a symmetric rotor's
+#: mirror stations or a circular shape's equal planes are not chosen by rounding.
+PEAK_TIE = 1e-6
 #: Fixed-point iteration on speed-dependent supports: relative tolerance and limit.
 ITERATION_TOLERANCE = 1e-11
 MAX_ITERATIONS = 60
@@ -87,8 +91,19 @@ class UndampedCritical:
 
     @property
     def peak_station(self) -> int:
-        """Index of the station that moves most (where an exciting unbalance goes)."""
-        return int(np.argmax(np.max(np.abs(self.translations), axis=1)))
+        """Index of the station that moves most (where an exciting unbalance goes; the first of tied ones)."""
+        return _first_peak(np.max(np.abs(self.translations), axis=1))
+
+    @property
+    def peak_direction(self) -> float:
+        """Direction of the mode's motion at :attr:`peak_station`, from xi towards eta [rad].
+
+        The 1x shapes are real (a symmetric real problem), so the station moves
+        along one line: an unbalance in that direction excites the mode; a 2x
+        shape turns (circular), and 0 is as good as any.
+        """
+        xi, eta = self.translations[self.peak_station]
+        return math.atan2(eta.real, xi.real) if self.order == 1 else 0.0
 
 
 def undamped_model(model: RotorModel) -> RotorModel:
@@ -162,10 +177,16 @@ def _pencil_speeds(model: RotorModel, support_speed: float, order: int, top: flo
     return speeds[order_of], shapes
 
 
+def _first_peak(values: np.ndarray) -> int:
+    """Index of the first value within :data:`PEAK_TIE` of the largest."""
+    values = np.asarray(values, dtype=float)
+    return int(np.flatnonzero(values >= (1.0 - PEAK_TIE) * values.max())[0])
+
+
 def _normalised_translations(vector: np.ndarray, stations: int) -> np.ndarray:
     translations = vector.reshape(stations, DOFS)[:, 0:2]
     flat = translations.ravel()
-    peak = flat[int(np.argmax(np.abs(flat)))]
+    peak = flat[_first_peak(np.abs(flat))]
     shape = translations / peak
     shape.setflags(write=False)
     return shape

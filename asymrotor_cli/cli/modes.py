@@ -132,6 +132,10 @@ def _modes_summary(rotor: Path, result: Any, written: Sequence[Path]) -> str:
             f"  {k:>4} {root.whirl_frequency_hz:>11.6g} {root.whirl:>9} {root.forward_fraction:>8.3f}"
             f" {number_text(root.log_decrement):>10} {number_text(root.real_per_s, '.6g'):>13}  {peak}"
         )
+    for k, mode in enumerate(result.modes, start=1):
+        if mode.multiplicity > 1:
+            lines.append(f"  mode {k} is a root of multiplicity {mode.multiplicity} (shown once): its shape is one "
+                         "of a family, not unique")
     lines.extend(f"  wrote {path}" for path in written)
     return "\n".join(lines)
 

@@ -248,9 +248,9 @@ def circle_with_flats(
     poisson_ratio : float
         Poisson's ratio of the material [-].
     inner_diameter : float
-        Diameter d of a concentric bore, ``0 <= d < D`` [m]; the material
-        removed is the bore's part between the flats (the whole bore when
-        ``d <= h``), itself a circle with flats, so the properties stay exact.
+        Diameter d of a concentric bore, ``0 <= d < h`` [m] (a wider bore
+        would be cut open by the flats, leaving two pieces that are not one
+        beam section).
 
     Returns
     -------
@@ -267,12 +267,13 @@ def circle_with_flats(
             f"({major_diameter!r} m): the flats cannot be wider apart than the circle"
         )
     inner_diameter = _as_float("inner_diameter", inner_diameter)
-    if not 0.0 <= inner_diameter < major_diameter:
-        raise ValueError(f"inner_diameter ({inner_diameter!r} m) must be at least 0 and below the major "
-                         f"diameter ({major_diameter!r} m)")
+    if not 0.0 <= inner_diameter < across_flats:
+        raise ValueError(f"inner_diameter ({inner_diameter!r} m) must be at least 0 and below the distance "
+                         f"across the flats ({across_flats!r} m): flats cut into a wider bore, leaving two "
+                         "separate pieces")
     if inner_diameter > 0.0:
         outer = circle_with_flats(major_diameter, across_flats, poisson_ratio)
-        bore = circle_with_flats(inner_diameter, min(across_flats, inner_diameter), poisson_ratio)
+        bore = solid_circle(inner_diameter, poisson_ratio)
         return SectionProperties(
             outer.area - bore.area,
             outer.second_moment_1 - bore.second_moment_1,

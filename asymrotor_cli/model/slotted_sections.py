@@ -152,17 +152,24 @@ def two_pole_slots(width: float, depth: float, slots_per_zone: int, pitch: float
     return tuple(Slot(centre + offset, width, depth) for centre in (0.0, math.pi) for offset in offsets)
 
 
+def _half_angle(slot: Slot, radius: float) -> float:
+    """Angular half-extent of a slot about its centre line [rad]: at its bottom corners, where it is widest.
+
+    A slot's walls run parallel to its centre line, so every point of it lies
+    within ``atan((w/2) / c)`` of the centre line, ``c = R - depth``.
+    """
+    return math.atan2(slot.width / 2.0, radius - slot.depth)
+
+
 def _check_apart(slots: Sequence[Slot], radius: float) -> None:
-    """Refuse slots that overlap: neighbouring centre lines must leave room at the slots' bottoms."""
+    """Refuse slots whose angular extents overlap (the extents are exact bounds: apart, they cannot touch)."""
     ordered = sorted(slots, key=lambda s: s.angle % (2 * math.pi))
     for k, slot in enumerate(ordered):
         following = ordered[(k + 1) % len(ordered)]
         if following is slot:
             continue
         gap = (following.angle - slot.angle) % (2 * math.pi) or 2 * math.pi
-        inner = radius - max(slot.depth, following.depth)
-        # the half-widths, turned to the bisector between the two centre lines, must fit at the inner radius
-        if inner * math.sin(gap / 2.0) <= (slot.width + following.width) / 4.0 + 1e-12 * radius:
+        if _half_angle(slot, radius) + _half_angle(following, radius) >= gap:
             raise ValueError(f"slots at {math.degrees(slot.angle):.6g} deg and {math.degrees(following.angle):.6g} "
                              "deg overlap: spread them further apart or make them narrower")
 

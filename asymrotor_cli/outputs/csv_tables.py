@@ -377,6 +377,8 @@ def mode_shapes_csv(result: Any, source: RotorSource) -> str:
             "principal angle from xi); motion xi(t) = amplitude cos(omega' t + phase) exp(real t), likewise eta",
             "normalised: the largest amplitude is 1 with phase 0; forward_share: share of the station's "
             "fixed-frame motion whirling forward",
+            *(f"mode {k}: a root of multiplicity {m.multiplicity}: any combination of its shapes is one too; "
+              "this is one of them" for k, m in enumerate(result.modes, start=1) if m.multiplicity > 1),
             *warning_lines(result.warnings, result.complete),
         ],
     )

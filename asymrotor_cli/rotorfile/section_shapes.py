@@ -97,7 +97,10 @@ class FlatsShape(FrozenModel):
                 f"expected the distance across the flats to be at most the major diameter "
                 f"({self.major_diameter:.6g} m), got {self.across_flats:.6g} m",
             )
-        _bore_inside(self.inner_diameter, self.major_diameter)
+        if self.inner_diameter >= self.across_flats:
+            raise PathError(("inner_diameter",),
+                            f"expected a bore narrower than the distance across the flats ({self.across_flats:.6g} m): "
+                            f"a bore of {self.inner_diameter:.6g} m would be cut open by the flats")
         return self
 
 
