@@ -202,3 +202,17 @@ def test_critical_command_writes_the_table_and_the_map(tmp_path):
     assert (tmp_path / "bones_hannam-critical-map.png").read_bytes().startswith(b"\x89PNG")
     assert_refused(runner.invoke(app, ["critical", str(rotor), "--min-operating-rpm", "3000"]),
                    "--max-operating-rpm")
+
+
+def test_ties_and_heavy_damping_do_not_decide_by_rounding_or_crash():
+    """A mirror-symmetric rotor (disks at 1/4 and 3/4): both planes of each mode name the same (first) of the
+    two mirror stations; a well-damped Jeffcott rotor with a low critical speed gives its row (AF about 1.3,
+    below 2.5) instead of asking for negative speeds (review, session 2026-12-20)."""
+    model = flexible_rotor(stations=21, disks=((0.25, 10.0), (0.75, 10.0)), bearing_damping=0.0, flat_ratio=0.9)
+    criticals = [c for c in undamped_critical_speeds(model, 2000.0, (1,))]
+    assert len(criticals) >= 4
+    # the second mode family is antisymmetric: its largest motion is at stations 5 and 15 alike
+    assert criticals[2].peak_station == criticals[3].peak_station == 5
+    heavy, _, _ = jeffcott(disk_damping=700.0, second_moments=(7.85e-9, 7.85e-9))
+    (row,) = critical_speed_table(heavy, (1.0, 6000.0)).rows
+    assert row.amplification_factor is None or row.amplification_factor < 2.5
