@@ -75,3 +75,43 @@ def test_the_real_part_plot_clips_no_mode_and_marks_the_refined_peak():
     assert marker.get_xdata()[0] == pytest.approx(result.peak_speed * RPM)
     assert marker.get_ydata()[0] == pytest.approx(result.peak_real)
     assert result.peak_speed * RPM not in result.sweep.speeds_rpm  # refined: not a grid speed
+
+
+def test_the_scan_and_response_plots_draw_their_results():
+    """The data behind the diameter, parameter and response plots: each curve is the result it plots."""
+    from asymrotor_cli.analyses.response import forced_response, response_at
+    from asymrotor_cli.analyses.scans import diameter_scan, parameter_threshold
+    from asymrotor_cli.analyses.speed_grids import speed_grid
+    from asymrotor_cli.model.rotor import Unbalance
+    from asymrotor_cli.outputs import plots, response_plots
+    from asymrotor_cli.rotorfile.document import read_rotor_document
+    from asymrotor_cli.rotorfile.loading import load_rotor
+
+    document = read_rotor_document(ROOT / "rotors" / "config1.yaml")
+    scan = diameter_scan(document.data, document.path, None, np.array([0.048, 0.0572]),
+                         speed_grid(8000 / RPM, 12000 / RPM, 5))
+    peak_line = plots.diameter_peak_figure(scan).axes[0].lines[0]
+    assert np.allclose(peak_line.get_xdata(), scan.diameters * 100) and np.allclose(peak_line.get_ydata(), scan.peak_reals)
+    family = plots.diameter_family_figure(scan).axes[0].lines
+    for line, point in zip(family, scan.points):
+        assert np.nanmax(line.get_ydata()) == pytest.approx(point.threshold.peak_real, rel=1e-3)
+    bones = read_rotor_document(ROOT / "rotors" / "bones_hannam.yaml")
+    curve = parameter_threshold(bones.data, bones.path, "supports.dashpot.damping", 100.0, 500.0,
+                                speed_grid(8000 / RPM, 10000 / RPM, 5), count=3)
+    line = plots.parameter_figure(curve, "N*s/m", 1.0).axes[0].lines[0]
+    assert np.allclose(line.get_xdata(), curve.values) and np.allclose(line.get_ydata(), curve.peak_reals)
+    model = load_rotor(ROOT / "rotors" / "config4.yaml")
+    centre = [s.name for s in model.stations].index("center")
+    unbalance = (Unbalance(centre, 5e-5, 0.0),)
+    response = forced_response(model, speed_grid(6000 / RPM, 9000 / RPM, 7), unbalances=unbalance, stations=(centre,))
+    drawn = response_plots.amplitude_figure(response).axes[0].lines[0]
+    assert np.allclose(drawn.get_ydata(), response.synchronous_amplitude[:, 0] * 1e6, equal_nan=True)
+    twice = response_plots.twice_figure(response).axes[0].lines[0]
+    assert np.allclose(twice.get_ydata(), response.twice_amplitude[:, 0] * 1e6, equal_nan=True)
+    point = response_at(model, 7000 / RPM, unbalance)
+    orbit = response_plots.orbit_figure(point, (centre,), ("center",)).axes[0].lines[0]
+    radius = np.hypot(orbit.get_xdata(), orbit.get_ydata()) / 1e6  # um -> m
+    sag, first, second = (abs(complex(v[centre])) for v in (point.sag, point.synchronous, point.twice))
+    # x + i y = sag + r1 exp(i W t) + r2 exp(2 i W t): its distance from 0 stays within these bounds
+    assert first - sag - second - 1e-12 <= radius.min() and radius.max() <= sag + first + second + 1e-12
+    assert radius.max() - radius.min() > 0.5 * first

@@ -31,8 +31,11 @@ from matplotlib.ticker import FixedLocator, MaxNLocator, ScalarFormatter  # noqa
 __all__ = [
     "real_part_figure",
     "real_part_png",
+    "diameter_peak_figure",
     "diameter_peak_png",
+    "diameter_family_figure",
     "diameter_family_png",
+    "parameter_figure",
     "parameter_png",
 ]
 
@@ -168,7 +171,7 @@ def _mode_curves(sweep: Any) -> dict[int, tuple[list[float], list[float]]]:
     return curves
 
 
-def diameter_peak_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
+def diameter_peak_figure(scan: Any, title: str = "") -> Figure:
     """Peak real part against major diameter (the paper's Fig. 6).
 
     Parameters
@@ -191,10 +194,10 @@ def diameter_peak_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
     axes.set_title(title or "Peak real part of the least stable root vs major diameter")
     axes.legend(loc="best", fontsize="small")
     axes.grid(True, alpha=0.3)
-    return figure_bytes(figure, fmt)
+    return figure
 
 
-def diameter_family_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
+def diameter_family_figure(scan: Any, title: str = "") -> Figure:
     """Largest real part against speed, one curve per diameter (the paper's Fig. 5).
 
     Parameters
@@ -225,7 +228,7 @@ def diameter_family_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
     elif scan.points:
         axes.legend(handles=[axes.lines[0], axes.lines[len(scan.points) - 1]], fontsize="small")
     axes.grid(True, alpha=0.3)
-    return figure_bytes(figure, fmt)
+    return figure
 
 
 def _finest_curve(result: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -242,7 +245,7 @@ def _colour_ramp(count: int) -> list[Any]:
     return [ramp(x) for x in np.linspace(0.0, 0.9, max(count, 1))][:count]
 
 
-def parameter_png(result: Any, unit: str = "", scale: float = 1.0, title: str = "", fmt: str = "png") -> bytes:
+def parameter_figure(result: Any, unit: str = "", scale: float = 1.0, title: str = "") -> Figure:
     """Peak real part over the speed range against a parameter (the paper's Fig. 10).
 
     Parameters
@@ -268,4 +271,19 @@ def parameter_png(result: Any, unit: str = "", scale: float = 1.0, title: str = 
     axes.set_title(title or "Stability threshold of a parameter")
     axes.legend(loc="best", fontsize="small")
     axes.grid(True, alpha=0.3)
-    return figure_bytes(figure, fmt)
+    return figure
+
+
+def diameter_peak_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`diameter_peak_figure`."""
+    return figure_bytes(diameter_peak_figure(scan, title), fmt)
+
+
+def diameter_family_png(scan: Any, title: str = "", fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`diameter_family_figure`."""
+    return figure_bytes(diameter_family_figure(scan, title), fmt)
+
+
+def parameter_png(result: Any, unit: str = "", scale: float = 1.0, title: str = "", fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`parameter_figure`."""
+    return figure_bytes(parameter_figure(result, unit, scale, title), fmt)

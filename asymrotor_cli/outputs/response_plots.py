@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["amplitude_png", "twice_png", "orbit_png"]
+__all__ = ["amplitude_figure", "amplitude_png", "twice_figure", "twice_png", "orbit_figure", "orbit_png"]
 
 _SIZE = (7.0, 4.5)
 _DPI = 120
@@ -83,7 +83,7 @@ def _measure(result: Any) -> str:
     return "radius" if result.components is None else "semi-major axis"
 
 
-def amplitude_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
+def amplitude_figure(result: Any, title: str = "") -> Any:
     """Synchronous (1x) unbalance response against speed (the paper's Figs. 7 and 8).
 
     Parameters
@@ -95,10 +95,10 @@ def amplitude_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
     """
     figure, _ = _speed_plot(result, result.synchronous_amplitude, f"1x amplitude ({_measure(result)}) [µm]",
                             title or "Unbalance response, synchronous (1x)")
-    return _file(figure, fmt)
+    return figure
 
 
-def twice_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
+def twice_figure(result: Any, title: str = "") -> Any:
     """Twice-per-revolution (2x) gravity response against speed (the paper's Fig. 9 discussion).
 
     A second axis gives the response frequency, twice the running speed.
@@ -114,11 +114,11 @@ def twice_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
                                title or "Gravity response, twice per revolution (2x)")
     top = axes.secondary_xaxis("top", functions=(lambda rpm: rpm / 30.0, lambda hz: hz * 30.0))
     top.set_xlabel("2x response frequency [Hz]")
-    return _file(figure, fmt)
+    return figure
 
 
-def orbit_png(point: Any, stations: Sequence[int], names: Sequence[str], title: str = "",
-              points: int = 720, fmt: str = "png") -> bytes:
+def orbit_figure(point: Any, stations: Sequence[int], names: Sequence[str], title: str = "",
+              points: int = 720) -> Any:
     """Fixed-frame orbits over one revolution: sag + 1x + 2x (the paper's Fig. 9(a)).
 
     One panel per station (at most six), x to the right and y up, equal
@@ -158,4 +158,20 @@ def orbit_png(point: Any, stations: Sequence[int], names: Sequence[str], title: 
         axes.grid(True, alpha=0.3)
     rpm = point.speed * 30.0 / math.pi
     figure.suptitle(title or f"Orbits at {rpm:.6g} rpm (sag + 1x + 2x; dot: Ωt = 0)")
-    return _file(figure, fmt)
+    return figure
+
+
+def amplitude_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`amplitude_figure`."""
+    return _file(amplitude_figure(result, title), fmt)
+
+
+def twice_png(result: Any, title: str = "", fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`twice_figure`."""
+    return _file(twice_figure(result, title), fmt)
+
+
+def orbit_png(point: Any, stations: Sequence[int], names: Sequence[str], title: str = "",
+              points: int = 720, fmt: str = "png") -> bytes:
+    """The file bytes (format ``fmt``) of :func:`orbit_figure`."""
+    return _file(orbit_figure(point, stations, names, title, points), fmt)
