@@ -77,6 +77,7 @@ def test_without_polar_inertia_1x_critical_speeds_are_the_standstill_frequencies
         assert critical.speed == pytest.approx(frequency, rel=1e-9)
 
 
+@pytest.mark.long  # a root search at each of 9 critical speeds and beside each 1x one: about 4 s
 def test_the_transfer_chain_has_its_root_at_zero_at_each_1x_critical_speed_and_at_i_omega_for_2x():
     """rotors/config3.yaml undamped (gyroscopic disks, flats): at each 1x critical speed the chain finds a root
     within 1e-5 x Omega of S = 0 (a double root there: its rounding is sqrt(1e-14) ~ 1e-7 relative,

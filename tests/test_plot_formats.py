@@ -22,12 +22,14 @@ ROOT = Path(__file__).resolve().parents[1]
 BONES = str(ROOT / "rotors" / "bones_hannam.yaml")
 RPM = 30.0 / math.pi
 
-#: (command arguments, plot files it writes, as name stems)
+#: (format, command arguments, plot files it writes, as name stems): each format and each kind of plot
+#: module once (the format goes through one function, outputs/figure_files.py, for every plot)
 COMMANDS = [
-    (["sweep", BONES, "--count", "11"], ["bones_hannam-real-part", "bones_hannam-campbell",
-                                         "bones_hannam-log-decrement"]),
-    (["modes", BONES, "--speed-rpm", "9000", "--count", "1"], ["bones_hannam-mode1-9000rpm"]),
-    (["critical", BONES, "--undamped-only"], ["bones_hannam-critical-map"]),
+    ("svg", ["sweep", BONES, "--count", "11"], ["bones_hannam-real-part", "bones_hannam-campbell",
+                                                "bones_hannam-log-decrement"]),
+    ("pdf", ["sweep", BONES, "--count", "11"], ["bones_hannam-campbell"]),
+    ("pdf", ["modes", BONES, "--speed-rpm", "9000", "--count", "1"], ["bones_hannam-mode1-9000rpm"]),
+    ("svg", ["critical", BONES, "--undamped-only"], ["bones_hannam-critical-map"]),
 ]
 
 
@@ -41,8 +43,7 @@ def check_file(path: Path, fmt: str) -> None:
         assert data.startswith(b"\x89PNG\r\n\x1a\n")
 
 
-@pytest.mark.parametrize("fmt", ["svg", "pdf"])
-@pytest.mark.parametrize("arguments, stems", COMMANDS, ids=[c[0][0] for c in COMMANDS])
+@pytest.mark.parametrize("fmt, arguments, stems", COMMANDS, ids=[f"{c[1][0]}-{c[0]}" for c in COMMANDS])
 def test_every_plot_in_the_format_asked_for_and_byte_identical(tmp_path, fmt, arguments, stems):
     runner = CliRunner()
     for run in ("a", "b"):
@@ -77,6 +78,7 @@ def test_the_real_part_plot_clips_no_mode_and_marks_the_refined_peak():
     assert result.peak_speed * RPM not in result.sweep.speeds_rpm  # refined: not a grid speed
 
 
+@pytest.mark.long  # a diameter scan, a parameter curve and a response: about 5 s
 def test_the_scan_and_response_plots_draw_their_results():
     """The data behind the diameter, parameter and response plots: each curve is the result it plots."""
     from asymrotor_cli.analyses.response import forced_response, response_at

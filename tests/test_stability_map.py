@@ -75,6 +75,7 @@ def test_the_boundary_is_the_closed_form_threshold_damping(document):
     assert result.complete and np.all(np.isfinite(result.least_log_decrements))
 
 
+@pytest.mark.long  # three maps: about 4 s
 def test_paths_on_one_axis_move_together(tmp_path):
     """The shaft split into two sections: moving both halves' I_eta together gives the one-section rotor's
     map (the same model) to 1e-9; moving one half only gives another map."""
@@ -102,6 +103,7 @@ def test_paths_on_one_axis_move_together(tmp_path):
     assert not np.allclose(alone.peak_reals, whole.peak_reals, rtol=1e-3)
 
 
+@pytest.mark.long  # two maps, one in worker processes: about 4 s
 def test_workers_do_not_change_the_map(document):
     args = (document.data, document.path, [DAMPING], (0.8 * LBF_S_PER_IN, 1.6 * LBF_S_PER_IN), [MOMENT],
             (0.09 * IN4, 0.11 * IN4))
