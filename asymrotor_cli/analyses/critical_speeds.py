@@ -184,18 +184,22 @@ def _bounds(amplitude: np.ndarray, peak: int) -> tuple[int, int]:
     return low, high
 
 
-def _excitation(critical: UndampedCritical) -> tuple[int, tuple[int, float]]:
+def _excitation(critical: UndampedCritical) -> "Excitation":
     """(order, (station, unbalance direction)) of the response that excites ``critical``."""
     return critical.order, (critical.peak_station, critical.peak_direction if critical.order == 1 else 0.0)
+
+
+Excitation = tuple[int, tuple[int, float]]
 
 
 class _Responses:
     """The response curves that excite each critical speed, over the whole range.
 
-    At every speed the system matrices are built once and every 1x case (a
-    unit unbalance at each station the table needs) is one right-hand side
-    of one solve; the 2x gravity response is the rotor's own weight.  The
-    stability check (where no steady state exists: NaN) is shared.
+    At every speed the system matrices are built once; every 1x excitation (a
+    unit unbalance at a station, in a direction) is one right-hand side of
+    one solve, and the 2x gravity response (the rotor's own weight) one more
+    solve when a 2x critical speed needs it.  The stability check (where no
+    steady state exists: NaN) is shared.
     """
 
     def __init__(self, model: RotorModel, speeds: np.ndarray, criticals: list[UndampedCritical]) -> None:
@@ -203,13 +207,10 @@ class _Responses:
 
         self.model = model
         self.speeds = speeds
-        # one 1x excitation per (station, direction): an unbalance along the undamped mode's motion there
-        self._stations = sorted({(c.peak_station, c.peak_direction) for c in criticals if c.order == 1}
-                                | {(c.peak_station, 0.0) for c in criticals if c.order == 2})
-        self._twice = any(c.order == 2 for c in criticals)
-        self._curves = self._compute(speeds, threshold(model, speeds))
+        excitations = sorted({_excitation(c) for c in criticals})
+        self._curves = self._compute(speeds, threshold(model, speeds), excitations)
 
-    def _compute(self, speeds: np.ndarray, stability: Any) -> dict[tuple[int, int], np.ndarray]:
+    def _compute(self, speeds: np.ndarray, stability: Any, excitations: list[Excitation]) -> dict[Excitation, np.ndarray]:
         from asymrotor_cli.analyses.response import (
             STANDARD_GRAVITY,
             gravity_response,
@@ -220,22 +221,26 @@ class _Responses:
         from asymrotor_cli.solvers.dense_assembly import DOFS, system_matrices
 
         steady = steady_flags(speeds, stability)
-        curves = {(order, station): np.full(speeds.size, np.nan)
-                  for order in ((1, 2) if self._twice else (1,)) for station in self._stations}
+        curves = {excitation: np.full(speeds.size, np.nan) for excitation in excitations}
+        unbalances = [where for order, where in excitations if order == 1]
+        twice_at = [station for order, (station, _) in excitations if order == 2]
         for k, speed in enumerate(speeds):
             if steady[k] is False:
                 continue
             matrices = system_matrices(self.model, float(speed))
-            loads = np.column_stack([unbalance_load(self.model, float(speed), (Unbalance(s, TEST_UNBALANCE, angle),))
-                                     for s, angle in self._stations])
-            q = solve_steady(matrices[2], loads)
-            for column, (station, angle) in enumerate(self._stations):
-                # the rotor-frame deflection is a circular forward whirl of this radius
-                curves[(1, (station, angle))][k] = abs(q[DOFS * station, column] + 1j * q[DOFS * station + 1, column])
-            if self._twice:
+            if unbalances:
+                loads = np.column_stack([unbalance_load(self.model, float(speed),
+                                                        (Unbalance(station, TEST_UNBALANCE, angle),))
+                                         for station, angle in unbalances])
+                q = solve_steady(matrices[2], loads)
+                for column, (station, angle) in enumerate(unbalances):
+                    # the rotor-frame deflection is a circular forward whirl of this radius
+                    curves[(1, (station, angle))][k] = abs(q[DOFS * station, column]
+                                                           + 1j * q[DOFS * station + 1, column])
+            if twice_at:
                 _, twice = gravity_response(self.model, float(speed), STANDARD_GRAVITY, matrices)
-                for station, angle in self._stations:
-                    curves[(2, (station, angle))][k] = abs(twice[station])
+                for station in twice_at:
+                    curves[(2, (station, 0.0))][k] = abs(twice[station])
         return curves
 
     def curve(self, critical: UndampedCritical, speeds: np.ndarray | None = None) -> np.ndarray:
@@ -244,7 +249,7 @@ class _Responses:
             return self._curves[_excitation(critical)]
         from asymrotor_cli.analyses.stability import threshold
 
-        return self._compute(speeds, threshold(self.model, speeds))[_excitation(critical)]
+        return self._compute(speeds, threshold(self.model, speeds), [_excitation(critical)])[_excitation(critical)]
 
 
 def _no_peak_reason(speeds: np.ndarray, amplitude: np.ndarray, speed: float) -> str:

@@ -45,6 +45,8 @@ __all__ = [
     "mode_shapes",
     "least_stable_order",
     "station_forward_shares",
+    "first_largest",
+    "normalised",
 ]
 
 
@@ -93,6 +95,11 @@ class ModeShape:
     slopes: np.ndarray
     forward_shares: np.ndarray
     multiplicity: int = 1
+
+    @property
+    def largest_station(self) -> int:
+        """Index of the station that moves most (the first of tied ones, :func:`first_largest`)."""
+        return first_largest(np.max(np.abs(self.translations), axis=1))
 
     @property
     def amplitudes(self) -> np.ndarray:
@@ -197,18 +204,29 @@ def station_forward_shares(value: complex, translations: np.ndarray, speed: floa
     return np.where(moving, forward / np.where(moving, total, 1.0), np.nan)
 
 
-def _normalised(translations: np.ndarray, slopes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def first_largest(values: np.ndarray) -> int:
+    """Index of the first value within :data:`PEAK_TIE` of the largest (of a flattened array, in order).
+
+    Ties (a circular whirl's equal planes, a symmetric rotor's mirror
+    stations) go to the first, never to whichever rounding made larger.
+    """
+    values = np.asarray(values, dtype=float).ravel()
+    return int(np.flatnonzero(values >= (1.0 - PEAK_TIE) * values.max())[0])
+
+
+def normalised(translations: np.ndarray, slopes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Scale so that the largest translation modulus is 1 and the reference component has phase 0.
 
     The reference is the first component (lowest station, xi before eta)
-    whose modulus is within :data:`PEAK_TIE` of the largest.
+    whose modulus is within :data:`PEAK_TIE` of the largest
+    (:func:`first_largest`); ``slopes`` (any array) take the same factor.
     """
     flat = translations.ravel()
     moduli = np.abs(flat)
     largest = float(moduli.max()) if moduli.size else 0.0
     if not largest > 0:
         raise ModelError("a mode shape without translation: the shape of this root is undefined")
-    reference = flat[int(np.flatnonzero(moduli >= (1.0 - PEAK_TIE) * largest)[0])]
+    reference = flat[first_largest(moduli)]
     factor = largest * reference / abs(reference)
     return translations / factor, slopes / factor
 
@@ -300,7 +318,7 @@ def mode_shapes(
         translations = slopes = np.zeros((0, model.station_count, 2), dtype=complex)
     modes = []
     for root, translation, slope, multiplicity in zip(chosen, translations, slopes, copies):
-        translation, slope = _normalised(translation, slope)
+        translation, slope = normalised(translation, slope)
         translation.setflags(write=False)
         slope.setflags(write=False)
         shares = station_forward_shares(root.value, translation, speed)

@@ -24,6 +24,10 @@ from asymrotor_cli.analyses.mode_shapes import ModeShapeResult, mode_shapes
 from asymrotor_cli.analyses.speed_grids import ProgressCallback
 from asymrotor_cli.analyses.stability import threshold
 from asymrotor_cli.analyses.sweep_results import ThresholdResult
+from asymrotor_cli.analyses.undamped_criticals import (
+    CriticalSpeedMap,
+    critical_speed_map,
+)
 from asymrotor_cli.model.rotor import RotorModel
 
 __all__ = [
@@ -53,6 +57,9 @@ class RotorReport:
         undamped rotor is periodic).
     modes : ModeShapeResult or None
         The least stable modes at the peak speed (None with anisotropic supports).
+    critical_map : CriticalSpeedMap or None
+        The undamped critical-speed map up to the top speed (None with
+        anisotropic supports).
     notes : tuple of str
         Parts left out, and why.
     """
@@ -62,6 +69,7 @@ class RotorReport:
     campbell: CampbellData
     critical_speeds: CriticalSpeedTable | None
     modes: ModeShapeResult | None
+    critical_map: CriticalSpeedMap | None = None
     notes: tuple[str, ...] = ()
 
 
@@ -88,10 +96,12 @@ def rotor_report(model: RotorModel, speeds: np.ndarray, *, operating_range: tupl
     notes: list[str] = []
     table: Any = None
     modes: Any = None
+    critical_map: Any = None
     if model.has_anisotropic_supports():
         notes.append("critical speeds and mode shapes are not computed for anisotropic supports (the undamped "
                      "rotor is a periodic system, and a mode is a sum of harmonics)")
     else:
         table = critical_speed_table(model, (float(speeds[0]), float(speeds[-1])), operating_range=operating_range)
         modes = mode_shapes(model, float(stability.peak_speed), REPORT_MODES)
-    return RotorReport(model, stability, campbell_data(stability.sweep), table, modes, tuple(notes))
+        critical_map = critical_speed_map(model, float(speeds[-1]))
+    return RotorReport(model, stability, campbell_data(stability.sweep), table, modes, critical_map, tuple(notes))

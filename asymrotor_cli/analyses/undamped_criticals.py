@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from asymrotor_cli.analyses.mode_shapes import first_largest, normalised
 from asymrotor_cli.errors import ModelError
 from asymrotor_cli.model.rotor import RotorModel, SupportCoefficients
 from asymrotor_cli.solvers.dense_assembly import DOFS, shaft_stiffness
@@ -53,10 +54,6 @@ __all__ = [
 
 #: Critical speeds closer than this (relative) are one of multiplicity > 1.
 SAME_SPEED = 1e-9
-#: Amplitudes within this fraction of the largest are tied: the first of them
-#: (lowest station, xi before eta) is taken, so that a symmetric rotor's
-#: mirror stations or a circular shape's equal planes are not chosen by rounding.
-PEAK_TIE = 1e-6
 #: Fixed-point iteration on speed-dependent supports: relative tolerance and limit.
 ITERATION_TOLERANCE = 1e-11
 MAX_ITERATIONS = 60
@@ -77,7 +74,7 @@ class UndampedCritical:
         2 where both planes of a round shaft share it, else 1.
     translations : numpy.ndarray
         Mode shape (xi*, eta*) at each station in rotor-fixed axes, shape
-        (N, 2), largest modulus 1.
+        (N, 2), largest modulus 1 (with phase 0 at the first of tied ones).
     """
 
     order: int
@@ -92,7 +89,7 @@ class UndampedCritical:
     @property
     def peak_station(self) -> int:
         """Index of the station that moves most (where an exciting unbalance goes; the first of tied ones)."""
-        return _first_peak(np.max(np.abs(self.translations), axis=1))
+        return first_largest(np.max(np.abs(self.translations), axis=1))
 
     @property
     def peak_direction(self) -> float:
@@ -177,17 +174,10 @@ def _pencil_speeds(model: RotorModel, support_speed: float, order: int, top: flo
     return speeds[order_of], shapes
 
 
-def _first_peak(values: np.ndarray) -> int:
-    """Index of the first value within :data:`PEAK_TIE` of the largest."""
-    values = np.asarray(values, dtype=float)
-    return int(np.flatnonzero(values >= (1.0 - PEAK_TIE) * values.max())[0])
-
-
 def _normalised_translations(vector: np.ndarray, stations: int) -> np.ndarray:
+    """Translations (N, 2) normalised as the mode shapes are (:func:`~asymrotor_cli.analyses.mode_shapes.normalised`)."""
     translations = vector.reshape(stations, DOFS)[:, 0:2]
-    flat = translations.ravel()
-    peak = flat[_first_peak(np.abs(flat))]
-    shape = translations / peak
+    shape, _ = normalised(translations, translations)
     shape.setflags(write=False)
     return shape
 

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any
 
 import typer
 
@@ -21,6 +20,8 @@ from asymrotor_cli.cli.options import (
     FormatOpt,
     FromRpmOpt,
     JsonOpt,
+    MaxOperatingOpt,
+    MinOperatingOpt,
     NoPlotOpt,
     OutOpt,
     PlotFormat,
@@ -29,39 +30,21 @@ from asymrotor_cli.cli.options import (
     ToRpmOpt,
     check_out,
     check_speed_options,
+    operating_range,
 )
 from asymrotor_cli.errors import OptionError
 
 __all__ = [
     "critical",
     "register",
-    "operating_range",
 ]
-
-def operating_range(low: float | None, high: float | None) -> tuple[float, float] | None:
-    """The operating range [rad/s] from ``--min-operating-rpm`` and ``--max-operating-rpm``, or None."""
-    if low is None and high is None:
-        return None
-    if low is None or high is None:
-        raise OptionError("give both --min-operating-rpm and --max-operating-rpm, or neither")
-    for name, value in (("--min-operating-rpm", low), ("--max-operating-rpm", high)):
-        if not (math.isfinite(value) and value >= 0):
-            raise OptionError(f"{name} must be a non-negative number of rpm, got {value!r}")
-    if high < low:
-        raise OptionError(f"--max-operating-rpm ({high:g}) must not be below --min-operating-rpm ({low:g})")
-    return low / RPM_PER_RAD_S, high / RPM_PER_RAD_S
-
 
 def critical(
     rotor: RotorArg,
     from_rpm: FromRpmOpt = None,
     to_rpm: ToRpmOpt = None,
-    min_operating_rpm: Annotated[Optional[float], typer.Option(
-        "--min-operating-rpm", help="Lowest operating speed [rpm], for the separation margins.",
-        show_default=False)] = None,
-    max_operating_rpm: Annotated[Optional[float], typer.Option(
-        "--max-operating-rpm", help="Maximum continuous speed [rpm], for the separation margins.",
-        show_default=False)] = None,
+    min_operating_rpm: MinOperatingOpt = None,
+    max_operating_rpm: MaxOperatingOpt = None,
     undamped_only: Annotated[bool, typer.Option(
         "--undamped-only", help="Only the undamped critical speeds and the map (no response peaks).")] = False,
     out: OutOpt = Path("."),

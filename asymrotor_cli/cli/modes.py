@@ -127,7 +127,7 @@ def _modes_summary(rotor: Path, result: Any, written: Sequence[Path]) -> str:
     names = [s.name for s in result.model.stations]
     for k, mode in enumerate(result.modes, start=1):
         root = mode.root
-        peak = names[int(_largest_station(mode.amplitudes))]
+        peak = names[mode.largest_station]
         lines.append(
             f"  {k:>4} {root.whirl_frequency_hz:>11.6g} {root.whirl:>9} {root.forward_fraction:>8.3f}"
             f" {number_text(root.log_decrement):>10} {number_text(root.real_per_s, '.6g'):>13}  {peak}"
@@ -138,11 +138,6 @@ def _modes_summary(rotor: Path, result: Any, written: Sequence[Path]) -> str:
                          "of a family, not unique")
     lines.extend(f"  wrote {path}" for path in written)
     return "\n".join(lines)
-
-
-def _largest_station(amplitudes: Any) -> int:
-    """Index of the station with the largest translation (either plane)."""
-    return int(max(range(len(amplitudes)), key=lambda i: float(max(amplitudes[i]))))
 
 
 def register(app: typer.Typer) -> None:

@@ -37,6 +37,10 @@ __all__ = [
     "speeds_from_options",
     "worker_count",
     "parse_quantity",
+    "parameter_interval",
+    "MinOperatingOpt",
+    "MaxOperatingOpt",
+    "operating_range",
     "MAX_SPEED_COUNT",
     "check_scan_count",
 ]
@@ -268,3 +272,50 @@ def parse_quantity(text: str, kind: str, option: str) -> tuple[float, float, str
     return value, scale, unit
 
 
+def parameter_interval(data: Any, paths: Sequence[str], start: str, stop: str, option: str,
+                       from_option: str, to_option: str) -> tuple[float, float, str, float]:
+    """(SI from, SI to, unit, SI value of one unit) of an interval for parameter paths that move together.
+
+    The paths must be one kind of quantity; the unit is that of ``start``,
+    else of ``stop``, else the kind's SI unit.
+
+    Raises
+    ------
+    OptionError
+        For paths of different kinds, a value without its unit, or an empty interval.
+    """
+    from asymrotor_cli.rotorfile.parameters import parameter_kind
+    from asymrotor_cli.rotorfile.units import SI_UNITS
+
+    kinds = {path: parameter_kind(data, path) for path in paths}
+    if len(set(kinds.values())) > 1:
+        listed = ", ".join(f"{path} ({kind})" for path, kind in kinds.items())
+        raise OptionError(f"{option} paths move together and must be the same kind of quantity, got {listed}")
+    kind = next(iter(kinds.values()))
+    low, scale, unit = parse_quantity(start, kind, from_option)
+    high, _, unit_to = parse_quantity(stop, kind, to_option)
+    if not unit and unit_to:
+        unit, scale = unit_to, parse_quantity(f"1 {unit_to}", kind, to_option)[0]
+    if low == high:
+        raise OptionError(f"{from_option} and {to_option} give the same value ({start} = {stop})")
+    return low, high, unit or SI_UNITS[kind], scale
+
+
+MinOperatingOpt = Annotated[Optional[float], typer.Option(
+    "--min-operating-rpm", help="Lowest operating speed [rpm], for the separation margins.", show_default=False)]
+MaxOperatingOpt = Annotated[Optional[float], typer.Option(
+    "--max-operating-rpm", help="Maximum continuous speed [rpm], for the separation margins.", show_default=False)]
+
+
+def operating_range(low: float | None, high: float | None) -> tuple[float, float] | None:
+    """The operating range [rad/s] from ``--min-operating-rpm`` and ``--max-operating-rpm``, or None."""
+    if low is None and high is None:
+        return None
+    if low is None or high is None:
+        raise OptionError("give both --min-operating-rpm and --max-operating-rpm, or neither")
+    for name, value in (("--min-operating-rpm", low), ("--max-operating-rpm", high)):
+        if not (math.isfinite(value) and value >= 0):
+            raise OptionError(f"{name} must be a non-negative number of rpm, got {value!r}")
+    if high < low:
+        raise OptionError(f"--max-operating-rpm ({high:g}) must not be below --min-operating-rpm ({low:g})")
+    return low / RPM_PER_RAD_S, high / RPM_PER_RAD_S

@@ -20,16 +20,18 @@ from asymrotor_cli.cli.common import (
     rpm_text,
     user_errors,
 )
-from asymrotor_cli.cli.critical import operating_range
 from asymrotor_cli.cli.options import (
     AcceptOpt,
     FromRpmOpt,
+    MaxOperatingOpt,
+    MinOperatingOpt,
     OutOpt,
     QuietOpt,
     RotorArg,
     ToRpmOpt,
     check_out,
     check_speed_options,
+    operating_range,
     speeds_from_options,
 )
 
@@ -44,12 +46,8 @@ def report(
     from_rpm: FromRpmOpt = None,
     to_rpm: ToRpmOpt = None,
     count: Annotated[Optional[int], typer.Option("--count", help="Number of speeds. Default: rotor file, else 101.", show_default=False)] = None,
-    min_operating_rpm: Annotated[Optional[float], typer.Option(
-        "--min-operating-rpm", help="Lowest operating speed [rpm], for the separation margins.",
-        show_default=False)] = None,
-    max_operating_rpm: Annotated[Optional[float], typer.Option(
-        "--max-operating-rpm", help="Maximum continuous speed [rpm], for the separation margins.",
-        show_default=False)] = None,
+    min_operating_rpm: MinOperatingOpt = None,
+    max_operating_rpm: MaxOperatingOpt = None,
     out: OutOpt = Path("."),
     quiet: QuietOpt = False,
     accept_incomplete: AcceptOpt = False,
@@ -94,13 +92,11 @@ def _figures(result: Any, name: str) -> dict[str, bytes]:
                                          f"{name}: real part of the roots",
                                          peak=(result.stability.peak_speed, result.stability.peak_real)),
     }
-    if result.critical_speeds is not None:
-        from asymrotor_cli.analyses.undamped_criticals import critical_speed_map
+    if result.critical_map is not None:
         from asymrotor_cli.outputs.critical_plots import critical_map_png
 
-        top = result.critical_speeds.speed_range[1]
-        figures["critical_map"] = critical_map_png(critical_speed_map(result.model, top),
-                                                   result.critical_speeds.operating_range,
+        operating = None if result.critical_speeds is None else result.critical_speeds.operating_range
+        figures["critical_map"] = critical_map_png(result.critical_map, operating,
                                                    f"{name}: undamped critical-speed map")
     if result.modes is not None:
         from asymrotor_cli.outputs.mode_plots import mode_shape_png

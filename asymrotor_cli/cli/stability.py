@@ -39,7 +39,7 @@ from asymrotor_cli.cli.options import (
     check_out,
     check_scan_count,
     check_speed_options,
-    parse_quantity,
+    parameter_interval,
     speeds_from_options,
     worker_count,
 )
@@ -412,30 +412,16 @@ def _parameter_threshold(rotor: Path, param: Sequence[str], value_from: str | No
                          plot_format: str = "png") -> int:
     from asymrotor_cli.analyses import scans
     from asymrotor_cli.outputs import atomic_files, csv_tables, json_records
-    from asymrotor_cli.rotorfile.parameters import parameter_kind
-
     document, rotor_model = read_rotor(rotor)
     paths = tuple(dict.fromkeys(param))
-    kinds = {path: parameter_kind(document.data, path) for path in paths}
-    if len(set(kinds.values())) > 1:
-        listed = ", ".join(f"{path} ({kind})" for path, kind in kinds.items())
-        raise OptionError(f"--param paths move together and must be the same kind of quantity, got {listed}")
-    kind = kinds[paths[0]]
-    start, scale, unit = parse_quantity(str(value_from), kind, "--from")
-    stop, _, unit_to = parse_quantity(str(value_to), kind, "--to")
-    if not unit:
-        unit, scale = (unit_to, parse_quantity(f"1 {unit_to}", kind, "--to")[0]) if unit_to else ("", 1.0)
-    if start == stop:
-        raise OptionError(f"--from and --to give the same value ({value_from} = {value_to})")
+    start, stop, unit_label, scale = parameter_interval(document.data, paths, str(value_from), str(value_to),
+                                                        "--param", "--from", "--to")
     speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, count, scan=True)
     with progress_bar(f"{' + '.join(paths)} on {rotor.name}", quiet) as progress:
         result = scans.parameter_threshold(
             document.data, document.path, paths, start, stop, speeds, count=param_count,
             method=method, frequency_factor=frequency_factor, workers=workers, progress=progress,
         )
-    from asymrotor_cli.rotorfile.units import SI_UNITS
-
-    unit_label = unit or SI_UNITS[kind]
     files: dict[Path, bytes | str] = {
         out / f"{parameter_file_stem(rotor, paths)}.csv": csv_tables.parameter_csv(result, rotor_source(document), method,
                                                               unit_label, scale, speeds)

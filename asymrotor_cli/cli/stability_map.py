@@ -33,7 +33,7 @@ from asymrotor_cli.cli.options import (
     check_out,
     check_scan_count,
     check_speed_options,
-    parse_quantity,
+    parameter_interval,
     speeds_from_options,
     worker_count,
 )
@@ -43,25 +43,6 @@ __all__ = [
     "stability_map",
     "register",
 ]
-
-def _axis_values(data: Any, paths: Sequence[str], start: str, stop: str, axis: str) -> tuple[float, float, str, float]:
-    """(SI from, SI to, unit, SI value of one unit) of an axis; its paths must share one quantity kind."""
-    from asymrotor_cli.rotorfile.parameters import parameter_kind
-    from asymrotor_cli.rotorfile.units import SI_UNITS
-
-    kinds = {path: parameter_kind(data, path) for path in paths}
-    if len(set(kinds.values())) > 1:
-        listed = ", ".join(f"{path} ({kind})" for path, kind in kinds.items())
-        raise OptionError(f"--{axis} paths move together and must be the same kind of quantity, got {listed}")
-    kind = next(iter(kinds.values()))
-    low, scale, unit = parse_quantity(start, kind, f"--{axis}-from")
-    high, _, unit_to = parse_quantity(stop, kind, f"--{axis}-to")
-    if not unit and unit_to:
-        unit, scale = unit_to, parse_quantity(f"1 {unit_to}", kind, f"--{axis}-to")[0]
-    if low == high:
-        raise OptionError(f"--{axis}-from and --{axis}-to give the same value ({start} = {stop})")
-    return low, high, unit or SI_UNITS[kind], scale
-
 
 def stability_map(
     rotor: RotorArg,
@@ -103,8 +84,10 @@ def stability_map(
             raise OptionError(f"a parameter path cannot be on both axes: {', '.join(shared)}")
         check_out(out, [rotor])
         document, rotor_model = read_rotor(rotor)
-        x_low, x_high, x_unit, x_scale = _axis_values(document.data, x, x_from, x_to, "x")
-        y_low, y_high, y_unit, y_scale = _axis_values(document.data, y, y_from, y_to, "y")
+        x_low, x_high, x_unit, x_scale = parameter_interval(document.data, x, x_from, x_to, "--x", "--x-from",
+                                                            "--x-to")
+        y_low, y_high, y_unit, y_scale = parameter_interval(document.data, y, y_from, y_to, "--y", "--y-from",
+                                                            "--y-to")
         speeds = speeds_from_options(rotor_model, from_rpm, to_rpm, count, scan=True)
         from asymrotor_cli.analyses import stability_map as maps
         from asymrotor_cli.outputs import atomic_files, csv_tables

@@ -20,12 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
@@ -49,7 +48,6 @@ _UNDER, _OVER = "#3f0008", "#313695"
 _STYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 _SIZE = (7.5, 5.0)
-_DPI = 120
 
 
 def _decrement_colours() -> tuple[ListedColormap, BoundaryNorm]:
@@ -58,8 +56,7 @@ def _decrement_colours() -> tuple[ListedColormap, BoundaryNorm]:
 
 
 def _figure() -> tuple[Figure, Any]:
-    figure = Figure(figsize=_SIZE, dpi=_DPI, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure(_SIZE)
     return figure, figure.add_subplot()
 
 

@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = ["critical_map_figure", "critical_map_png"]
@@ -42,8 +41,7 @@ def critical_map_figure(result: Any, operating_range: tuple[float, float] | None
     matplotlib.figure.Figure
         Its axes' first lines are the ranks' curves (x stiffness, y rpm).
     """
-    figure = Figure(figsize=(7.0, 4.8), dpi=120, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure((7.0, 4.8))
     axes = figure.add_subplot()
     for rank in range(result.speeds.shape[1]):
         axes.plot(result.stiffnesses, result.speeds[:, rank] * RPM_PER_RAD_S, color="tab:blue",

@@ -14,12 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import TwoSlopeNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
@@ -51,8 +50,7 @@ def stability_map_figure(result: Any, x_unit: tuple[str, float] = ("SI", 1.0), y
         Its first axes hold the mesh (``collections[0]``, values the peak
         real parts row by row) and the boundary contour at level 0.
     """
-    figure = Figure(figsize=(7.0, 5.0), dpi=120, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure((7.0, 5.0))
     axes = figure.add_subplot()
     x = np.asarray(result.x_values) / x_unit[1]
     y = np.asarray(result.y_values) / y_unit[1]

@@ -13,12 +13,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from asymrotor_cli.outputs.rotor_drawing import draw_rotor  # noqa: E402
@@ -54,8 +53,7 @@ def mode_shape_figure(result: Any, index: int, title: str = "") -> Figure:
     mode = result.modes[index]
     root = mode.root
     z = result.axial_positions
-    figure = Figure(figsize=(7.0, 5.0), dpi=120, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure((7.0, 5.0))
     shape_axes, outline_axes = figure.subplots(2, 1, sharex=True, height_ratios=(3, 1))
     for plane, (label, colour, style, marker) in enumerate(_PLANES):
         values = mode.translations[:, plane]

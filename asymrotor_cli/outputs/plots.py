@@ -19,12 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import FixedLocator, MaxNLocator, ScalarFormatter  # noqa: E402
 
@@ -41,13 +40,11 @@ __all__ = [
 
 RPM_PER_RAD_S = 30.0 / math.pi
 _SIZE = (7.0, 4.5)
-_DPI = 120
 _UNSTABLE_COLOUR = "tab:red"
 
 
 def _new_figure() -> tuple[Figure, Any]:
-    figure = Figure(figsize=_SIZE, dpi=_DPI, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure(_SIZE)
     return figure, figure.add_subplot()
 
 

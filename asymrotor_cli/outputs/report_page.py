@@ -19,7 +19,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from asymrotor_cli.outputs.figure_files import figure_bytes
+from asymrotor_cli.outputs.figure_files import figure_bytes, new_figure
 from asymrotor_cli.outputs.formatting import (
     RPM_PER_RAD_S,
     RotorSource,
@@ -30,8 +30,6 @@ from asymrotor_cli.outputs.plot_setup import prepare
 
 prepare()  # before matplotlib is imported: its configuration folder
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = [
     "report_html",
@@ -89,8 +87,7 @@ def rotor_drawing_png(model: Any, title: str = "") -> bytes:
     """The rotor to scale (equal lengths along and across), disks and bearings named."""
     from asymrotor_cli.outputs.rotor_drawing import draw_rotor
 
-    figure = Figure(figsize=(8.0, 2.6), dpi=120, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = new_figure((8.0, 2.6))
     axes = figure.add_subplot()
     draw_rotor(axes, model, labels=True)
     axes.set_aspect("equal", adjustable="box")

@@ -20,7 +20,6 @@ import numpy as np
 __all__ = ["amplitude_figure", "amplitude_png", "twice_figure", "twice_png", "orbit_figure", "orbit_png"]
 
 _SIZE = (7.0, 4.5)
-_DPI = 120
 _MICRO = 1e6  # m -> um
 _UNSTABLE_COLOUR = "tab:red"
 _MAX_ORBIT_PANELS = 6
@@ -29,15 +28,9 @@ _MARKERS = ("o", "s", "^", "v", "D", "P")
 
 
 def _figure(size: tuple[float, float] = _SIZE) -> Any:
-    from asymrotor_cli.outputs.plot_setup import prepare
+    from asymrotor_cli.outputs.figure_files import new_figure  # matplotlib on first use
 
-    prepare()  # before matplotlib is imported: its configuration folder
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=size, dpi=_DPI, layout="constrained")
-    FigureCanvasAgg(figure)
-    return figure
+    return new_figure(size)
 
 
 def _file(figure: Any, fmt: str) -> bytes:
