@@ -27,8 +27,9 @@ LAYERS: dict[str, int] = {
     "solvers": 2,
     "analyses": 3,
     "outputs": 4,
-    "cli": 5,
-    "bench": 5,
+    "studies": 5,
+    "cli": 6,
+    "bench": 6,
 }
 NUMERICS: tuple[str, ...] = ("model", "solvers", "analyses")
 NUMERICS_BANNED = frozenset({"matplotlib", "typer", "click", "rich", "yaml"})

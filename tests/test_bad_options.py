@@ -57,7 +57,15 @@ ROUND_YAML = ROTOR_YAML.replace(
 
 CURVE_CSV = "speed_rpm,amplitude_m\n1000,1e-6\n2000,3e-6\n3000,1e-5\n4000,3e-6\n5000,1e-6\n"
 
+STUDY_YAML = """\
+rotor: rotor.yaml
+parameters:
+  - {name: damping, path: supports.damper.damping, distribution: {type: uniform, low: 400 N*s/m, high: 800 N*s/m}}
+sampling: {method: monte-carlo, cases: 2, seed: 1}
+"""
+
 R = "rotor.yaml"  # placeholder for the valid rotor file
+S = "study.yaml"  # placeholder for the valid study file
 C = "curve.csv"  # placeholder for the valid curve file
 OUT = "out"  # placeholder for the --out directory (must not appear)
 #: valid axes of ``map`` on the test rotor (x: the damper, y: the left bearing's stiffness)
@@ -101,6 +109,10 @@ CASES: list[tuple[list[str], list[str]]] = [
     (["report", R, "--min-operating-rpm", "3000", "--out", OUT], ["--max-operating-rpm"]),
     (["report", R, "--count", "1", "--out", OUT], ["--count"]),
     (["report", "missing.yaml", "--out", OUT], ["missing.yaml"]),
+    # ---- study
+    (["study", "missing.yaml", "--out", OUT], ["missing.yaml"]),
+    (["study", S, "--workers", "0", "--out", OUT], ["--workers", "at least 1"]),
+    (["study", S, "--workers", "2", "--scheduler", "tcp://127.0.0.1:9", "--out", OUT], ["--workers", "--scheduler"]),
     (["modes", R], ["--speed-rpm"]),
     (["modes", R, "--speed-rpm", "-1"], ["--speed-rpm", "non-negative"]),
     (["modes", R, "--speed-rpm", "nan", "--out", OUT], ["--speed-rpm", "non-negative"]),
@@ -245,6 +257,7 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     (tmp_path / "rotor.yaml").write_text(ROTOR_YAML)
     (tmp_path / "round.yaml").write_text(ROUND_YAML)
     (tmp_path / "curve.csv").write_text(CURVE_CSV)
+    (tmp_path / "study.yaml").write_text(STUDY_YAML)
     monkeypatch.chdir(tmp_path)
     return tmp_path
 
@@ -300,6 +313,7 @@ VALID_ARGS = {
     "diameter-scan": [R, "--out", OUT, "--from", "5 cm", "--to", "6 cm"],
     "response": [R, "--out", OUT],
     "halfpower": [C],
+    "study": [S, "--out", OUT],
 }
 
 
@@ -364,15 +378,17 @@ def test_the_valid_arguments_are_valid(workdir, monkeypatch):
         stability_map,
     )
     from asymrotor_cli.errors import OptionError
+    from asymrotor_cli.rotorfile import study_file
 
     def stop(path):  # reading the rotor file means the options parsed; stop there
         raise OptionError("options parsed")
 
     for command_module in (inspection, modes, critical, report, stability, stability_map, diameter_scan, response):
         monkeypatch.setattr(command_module, "read_rotor", stop)
+    monkeypatch.setattr(study_file, "read_study", stop)
     for command, args in VALID_ARGS.items():
         result = CliRunner().invoke(app, [command, *args])
-        if R in args:
+        if R in args or S in args:
             assert result.stderr == "asymrotor: error: options parsed\n", (command, result.stderr)
         else:
             assert result.exit_code == 0, (command, result.stderr)

@@ -157,6 +157,7 @@ from asymrotor_cli.cli import (  # noqa: E402
     response,
     stability,
     stability_map,
+    study,
 )
 
 inspection.register(app)  # model, eig, schema
@@ -168,6 +169,7 @@ stability_map.register(app)  # map
 response.register(app)  # response
 halfpower.register(app)  # halfpower
 report.register(app)  # report
+study.register(app)  # study
 
 
 #: How a value is named in the help text: the shell's words, not Python's types.

@@ -197,10 +197,18 @@ def _eig_text(rotor: Path, root_set: Any) -> str:
     return "\n".join(lines)
 
 
-def schema() -> None:
-    """Print the JSON Schema of the rotor file format."""
+def schema(
+    study: Annotated[bool, typer.Option("--study", help="The study file format instead (asymrotor study).")] = False,
+) -> None:
+    """Print the JSON Schema of the rotor file format (or, with --study, of the study file format)."""
     with user_errors():
         from asymrotor_cli.outputs.json_records import to_json
+
+        if study:
+            from asymrotor_cli.rotorfile.study_spec import study_file_schema
+
+            typer.echo(to_json(study_file_schema()), nl=False)
+            return
         from asymrotor_cli.rotorfile.spec import rotor_file_schema
 
         typer.echo(to_json(rotor_file_schema()), nl=False)

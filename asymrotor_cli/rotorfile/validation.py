@@ -41,7 +41,8 @@ __all__ = [
 
 
 
-def validate_data(raw: Any, source: str, lines: LineMap | None = None) -> RotorFileSpec:
+def validate_data(raw: Any, source: str, lines: LineMap | None = None,
+                  spec: type[BaseModel] = RotorFileSpec) -> Any:
     """Validate plain rotor-file data (as from YAML) and convert it to SI.
 
     Parameters
@@ -52,10 +53,14 @@ def validate_data(raw: Any, source: str, lines: LineMap | None = None) -> RotorF
         Label of the data in messages (a file path).
     lines : LineMap, optional
         Line numbers of the field paths, if known.
+    spec : pydantic model class
+        The file format: :class:`RotorFileSpec` (default), or another file
+        format built from the same field types (a study file).
 
     Returns
     -------
     RotorFileSpec
+        Or an instance of ``spec``.
 
     Raises
     ------
@@ -69,20 +74,20 @@ def validate_data(raw: Any, source: str, lines: LineMap | None = None) -> RotorF
             lines.line(()),
         )
     try:
-        return RotorFileSpec.model_validate(raw)
+        return spec.model_validate(raw)
     except ValidationError as error:
         details = error.errors(include_url=False)
         line, path, message = min(
-            (_locate_problem(detail, raw, lines) for detail in details), key=_problem_order
+            (_locate_problem(detail, raw, lines, spec) for detail in details), key=_problem_order
         )
         raise RotorFileError(source, message, line, format_path(path) or None) from None
 
 
 def _locate_problem(
-    detail: Mapping[str, Any], raw: Any, lines: LineMap
+    detail: Mapping[str, Any], raw: Any, lines: LineMap, spec: type[BaseModel]
 ) -> tuple[int | None, FieldPath, str]:
     """(line, path, message) of one pydantic error."""
-    path, message, key = _translate(detail, raw)
+    path, message, key = _translate(detail, raw, spec)
     if detail["type"] == "missing":
         # The parent mapping's line; none for a key missing at the top level.
         line = lines.line(path[:-1]) if len(path) > 1 else None
@@ -101,9 +106,9 @@ def _problem_order(problem: tuple[int | None, FieldPath, str]) -> tuple[bool, fl
     return message.startswith("missing required key"), math.inf if line is None else line
 
 
-def _translate(detail: Mapping[str, Any], raw: Any) -> tuple[FieldPath, str, bool]:
+def _translate(detail: Mapping[str, Any], raw: Any, spec: type[BaseModel]) -> tuple[FieldPath, str, bool]:
     """(raw path, message, whether the key's line is meant) of one pydantic error."""
-    path, owner = _resolve_loc(tuple(detail["loc"]))
+    path, owner = _resolve_loc(tuple(detail["loc"]), spec)
     kind = detail["type"]
     found = units.describe_value(detail.get("input"))
     error = (detail.get("ctx") or {}).get("error")
@@ -207,14 +212,14 @@ def _child_type(current: Any, part: Any) -> Any:
     return None
 
 
-def _resolve_loc(loc: tuple[Any, ...]) -> tuple[FieldPath, Any]:
+def _resolve_loc(loc: tuple[Any, ...], spec: type[BaseModel]) -> tuple[FieldPath, Any]:
     """Raw field path of a pydantic location, and the type owning its last part.
 
     Discriminator tags and dict-key markers that pydantic inserts are dropped.
     """
     path: list[Any] = []
-    current: Any = RotorFileSpec
-    owner: Any = RotorFileSpec
+    current: Any = spec
+    owner: Any = spec
     for part in loc:
         members = shape_members(current)
         if members and part in members:
