@@ -61,7 +61,7 @@ def _value_validator(value: Any) -> float | str:
         return value
     if not math.isfinite(value):
         raise ValueError(f"expected a finite number, got {value}")
-    return float(value)
+    return value
 
 
 #: A quantity as written: a number in the SI unit of the field it goes to, or a string with a unit.
