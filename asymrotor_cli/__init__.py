@@ -56,6 +56,12 @@ _LAZY: dict[str, str] = {
     "critical_speed_table": "asymrotor_cli.analyses.critical_speeds",
     "stability_map": "asymrotor_cli.analyses.stability_map",
     "rotor_report": "asymrotor_cli.analyses.rotor_report",
+    # studies
+    "read_study": "asymrotor_cli.rotorfile.study_file",
+    "run_study": "asymrotor_cli.studies.runner",
+    "StudyDefinition": "asymrotor_cli.rotorfile.study_file",
+    "StudyResult": "asymrotor_cli.studies.runner",
+    "StudySummary": "asymrotor_cli.analyses.study_summary",
     # result objects
     "SpeedRange": "asymrotor_cli.analyses.sweep_results",
     "SweepPoint": "asymrotor_cli.analyses.sweep_results",

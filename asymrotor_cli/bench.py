@@ -468,6 +468,10 @@ def first_call_benchmark() -> dict:
     return out
 
 
+#: The study benchmark's figures (``python -m asymrotor_cli.bench_studies --write``), shown in section 8.
+STUDY_FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures" / "study-benchmark.json"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m asymrotor_cli.bench", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, to keep the script working in CI")
@@ -537,6 +541,8 @@ def _run(args: argparse.Namespace) -> int:
     import scipy.linalg  # noqa: F401  (the dense solver's OpenBLAS is loaded by now; named if it differs)
 
     figures["openblas_core"] = openblas_core()
+    if STUDY_FIGURES.exists():  # section 8, measured by asymrotor_cli.bench_studies
+        figures["studies"] = json.loads(STUDY_FIGURES.read_text())
     text = performance_page(figures)
     print(text)
     if args.write:

@@ -69,6 +69,23 @@ FIGURES: list[tuple[str, list[str], list[tuple[str, str]]]] = [
      [("config1-diameter-peak.png", "Peak real part against the flats' major diameter and the stabilising "
                                     "diameter (the paper's Fig. 6)."),
       ("config1-diameter-real-part.png", "Largest real part against speed, one curve per diameter (Fig. 5).")]),
+    ("Studies: tolerances and sensitivity (`study`)",
+     ["study", "studies/reconstruction.yaml", "--out", "{out}"],
+     [("reconstruction-threshold.png",
+       "Histogram and empirical CDF of configuration 3's threshold over 256 Latin hypercube cases of the "
+       "reconstruction's plausible ranges, the running speeds marked; cases stable over the whole speed range "
+       "counted above it."),
+      ("reconstruction-probability.png",
+       "Fraction of cases unstable at each speed with its 95 % Wilson band; the running speeds' estimates "
+       "with their intervals."),
+      ("reconstruction-sensitivity.png",
+       "Spearman rank correlation of the threshold and of the peak real part with each unknown, largest "
+       "first (a tornado chart).")]),
+    ("Studies: a design grid (`study`)",
+     ["study", "studies/bearing-grid.yaml", "--out", "{out}"],
+     [("bearing-grid-map.png",
+       "Threshold speed over a 6 x 5 grid of both bearings' damping and the central mass; designs stable "
+       "over the speed range and failed cases marked.")]),
     ("Forced response (`response`)",
      ["response", "rotors/config4.yaml", "--unbalance", "center:50 g mm:0 deg", "--from-rpm", "3000",
       "--to-rpm", "9000", "--count", "301", "--station", "center", "--station", "end_mass_left",

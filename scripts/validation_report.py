@@ -392,6 +392,18 @@ def task_generator() -> dict[str, Any]:
     }
 
 
+def task_study(workers: int) -> dict[str, Any]:
+    """The bundled reconstruction study (its own Dask cluster, so not a pool task): its summary."""
+    from asymrotor_cli import __version__
+    from asymrotor_cli.outputs.study_tables import summary_record
+    from asymrotor_cli.rotorfile.study_file import read_study
+    from asymrotor_cli.studies.runner import run_study
+
+    path = ROOT / "studies" / "reconstruction.yaml"
+    result = run_study(read_study(path), None, workers=min(workers, os.cpu_count() or 1))
+    return summary_record(result, "asymrotor study studies/reconstruction.yaml", __version__)
+
+
 def _run(spec: tuple[str, tuple[Any, ...]]) -> tuple[str, tuple[Any, ...], Any, float]:
     name, args = spec
     started = time.time()
@@ -427,6 +439,9 @@ def compute(workers: int, only: set[str] | None = None) -> dict[str, Any]:
                 data[name] = {"result": result, "seconds": seconds}
     if only:
         data = {k: v for k, v in data.items() if k in only}
+    if not only or "study" in only:
+        print("study: studies/reconstruction.yaml on a local Dask cluster", flush=True)
+        data["study"] = task_study(workers)
     data["calibration"] = json.loads(R.CALIBRATION_FILE.read_text())
     data["values"] = R.load_values()
     return data
@@ -854,6 +869,8 @@ def render(data: dict[str, Any]) -> str:
     w("Largest effects of a 10 % change among the geometry and bearing unknowns (the steel's properties "
       "are known far better than 10 %): " + "; ".join(ranking) + ".\n")
     w(SENSITIVITY_NOTES)
+    if "study" in data:
+        _render_study(w, data["study"], table1[3]["threshold_rpm"])
 
     # ---- 7. mesh
     w("## 7. Mesh convergence\n")
@@ -938,6 +955,52 @@ def render(data: dict[str, Any]) -> str:
     w(LIMITS)
     _render_generator(w, data.get("generator"))
     return "\n".join(out) + "\n"
+
+
+def _render_study(w: Any, study: dict[str, Any], calibrated_rpm: float) -> None:
+    """Section 6, continued: the plausible-range uncertainty of configuration 3's threshold (a study)."""
+    names = ", ".join(p["name"].replace("_", " ") for p in study["parameters"])
+    w("### The uncertainty band of the reconstructed threshold\n")
+    w("The sensitivities above move one unknown at a time by 10 %.  `studies/reconstruction.yaml` moves "
+      f"them all at once over their plausible ranges (section 5): {names}, uniform (log-uniform for the "
+      f"bearing coefficients), {study['cases']} Latin hypercube cases (seed {study['sampling']['seed']}) of "
+      "configuration 3 on the calibration's 2 cm mesh, each its threshold over "
+      f"{study['analysis']['speed_grid_rpm'][0]:.0f}-{study['analysis']['speed_grid_rpm'][-1]:.0f} rpm "
+      "(`asymrotor study studies/reconstruction.yaml`, docs/studies.md).  The unknowns that set station "
+      "positions or disk inertias (the central disk's width, where the flats sit, the end disks' diameter, "
+      "the bearing land) are held at their values: each changes several derived numbers of the rotor file "
+      "at once.  The central mass is varied without its inertias, the density without the disks' masses.\n")
+    rows = [[f"P{p['percentile']:g}", "above the range" if p["rpm"] is None else f"{p['rpm']:.0f}"]
+            for p in study["threshold_percentiles_rpm"]]
+    w(_table(["percentile", "threshold of configuration 3 (rpm)"], rows))
+    w("")
+    w(f"{study['ok']} of {study['cases']} cases gave a certified answer ({study['failed']} failed); "
+      f"{study['stable_in_range_cases']} were stable over the whole range.  Probability of instability "
+      "(fraction of cases unstable there, Wilson 95 % interval):\n")
+    rows = [[f"{r['speed_rpm']:.0f}", f"{r['probability']:.3f}", f"{r['ci_low']:.3f}-{r['ci_high']:.3f}"]
+            for r in study["running_speeds"]]
+    w(_table(["running speed (rpm)", "probability", "95 % interval"], rows))
+    w("")
+    for entry in study["sensitivities"]:
+        if entry["method"] != "spearman":
+            continue
+        ranked = sorted((r for r in entry["spearman"] if r["rho"] is not None), key=lambda r: -abs(r["rho"]))
+        w(f"Spearman rank correlation with {entry['output'].replace('_', ' ')}: "
+          + ", ".join(f"{r['parameter'].replace('_', ' ')} {r['rho']:+.2f}" for r in ranked) + ".\n")
+    p5, p50, p95 = (next((p["rpm"] for p in study["threshold_percentiles_rpm"] if p["percentile"] == q), None)
+                    for q in (5.0, 50.0, 95.0))
+    band = "above the range" if p95 is None else f"{p95:.0f} rpm"
+    threshold = next((e for e in study["sensitivities"] if e["output"] == "threshold_speed_rpm"), None)
+    leader = ""
+    if threshold is not None:
+        top = max((r for r in threshold["spearman"] if r["rho"] is not None), key=lambda r: abs(r["rho"]))
+        leader = (f"; of the unknowns, {top['parameter'].replace('_', ' ')} moves it most "
+                  f"(rank correlation {top['rho']:+.2f})")
+    w(f"What the paper states thus pins configuration 3's threshold only to {p5:.0f} rpm (P5) to {band} (P95), "
+      f"median {p50:.0f} rpm, against the calibrated rotor's {calibrated_rpm:.0f} rpm and the paper's 8800 rpm "
+      f"predicted: the calibration against the paper's results (section 4) is what narrows it{leader}.  "
+      "Sobol indices of the same unknowns come from the full-size study, `studies/reconstruction-full.yaml` "
+      "(Saltelli's scheme, 2304 cases on the 1 cm mesh, about 20 minutes on two cores).\n")
 
 
 def _render_generator(w: Any, entry: dict[str, Any] | None) -> None:

@@ -30,6 +30,7 @@ LAYERS: dict[str, int] = {
     "studies": 5,
     "cli": 6,
     "bench": 6,
+    "bench_studies": 6,
 }
 NUMERICS: tuple[str, ...] = ("model", "solvers", "analyses")
 NUMERICS_BANNED = frozenset({"matplotlib", "typer", "click", "rich", "yaml"})

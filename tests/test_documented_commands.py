@@ -22,7 +22,7 @@ for writers):
 How an example is run:
 
 * In a temporary workspace per documentation file, holding copies of the
-  repository's ``rotors/``, ``scripts/``, ``examples/`` and ``docs/`` (so that
+  repository's ``rotors/``, ``scripts/``, ``examples/``, ``docs/`` and ``studies/`` (so that
   every output lands under pytest's tmp_path, never in the checkout) and a
   ``.venv`` link to the virtual environment running the tests; the examples
   of one file run there in document order, since later ones read what
@@ -70,7 +70,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC_FILES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
-COPIED = ("rotors", "scripts", "examples", "docs")
+COPIED = ("rotors", "scripts", "examples", "docs", "studies")
 TIMEOUT_S = 300
 SHELL_INFO = {"sh", "bash", "shell"}
 SYNOPSIS_INFO = "synopsis"
@@ -96,6 +96,9 @@ EXCLUDED: dict[tuple[str, str], str] = {
     ("docs/validation.md", "python scripts/calibrate.py"):
         "recalibrates the reconstructed rotor, about 15 minutes on two cores; no quick mode "
         "(--evaluate and --write-only do other things)",
+    ("docs/studies.md", "asymrotor study studies/reconstruction.yaml --out out/study"):
+        "256 config3 cases, a minute on two cores: scripts/gallery.py runs exactly this command "
+        "(tests/test_gallery.py, long) for the gallery's study figures",
     ("docs/performance.md", "python -m asymrotor_cli.bench --write docs/performance.md"):
         "the full benchmark takes several minutes; its --quick mode is run by tests/test_bench.py",
 }
@@ -331,6 +334,11 @@ def _expected_outputs(segment: str) -> list[str]:
         count = int(_option(rest, "--count", "4"))
         files = [f"{stem}-modes-{label}.csv"] + (
             [f"{stem}-mode{k}-{label}.png" for k in range(1, count + 1)] if plots else [])
+    elif command == "study":
+        studies = [a for a in rest if a.endswith((".yaml", ".yml"))]
+        name = Path(studies[0]).stem  # the bundled studies take their file's stem as their name
+        files = [f"{name}-cases.csv", f"{name}-cases.parquet", f"{name}-summary.json", f"{name}-store.jsonl"] + (
+            [f"{name}-probability.png"] if plots else [])
     elif command == "response":
         files = [f"{stem}-response.csv"] + (
             [f"{stem}-response.png", f"{stem}-response-2x.png", f"{stem}-orbit.png"] if plots else [])
@@ -438,8 +446,9 @@ def workspaces(tmp_path_factory: pytest.TempPathFactory) -> Workspaces:
 
 
 #: Examples that run the anisotropic generator rotor (15-30 s each), and every later example of their
-#: file (which runs the earlier ones first): behind the ``long`` marker (CI's second step).
-LONG_FROM = {"docs/response.md": 291, "docs/validation.md": 259}
+#: file (which runs the earlier ones first): behind the ``long`` marker (CI's second step); every
+#: study example (each starts a Dask cluster).
+LONG_FROM = {"docs/response.md": 291, "docs/validation.md": 259, "docs/studies.md": 1}
 
 
 def _marks(example: Example) -> list:

@@ -127,3 +127,53 @@ def test_a_study_runs_on_a_local_cluster_and_a_rerun_takes_every_case_from_its_s
     assert (out / "small-cases.csv").read_bytes() == first
     assert len((out / "small-store.jsonl").read_text().splitlines()) == 3
     assert math.isfinite(summary["engine"]["wall_seconds"])
+
+
+def _base():
+    import yaml
+
+    return yaml.safe_load(ROTOR)
+
+
+def test_a_parameter_threshold_case_is_the_parameter_threshold_of_its_rotor():
+    from asymrotor_cli.analyses.scans import parameter_threshold
+    from asymrotor_cli.analyses.speed_grids import default_speed_grid
+    from asymrotor_cli.analyses.study_cases import case_data, evaluate_case
+    from asymrotor_cli.rotorfile.assembly import model_from_data
+
+    base = _base()
+    grid = tuple(default_speed_grid(model_from_data(base, "rotor.yaml")))
+    analysis = CaseAnalysis("parameter-threshold", grid, scan_paths=("supports.damper.damping",),
+                            scan_from=100.0, scan_to=8000.0, scan_count=7)
+    paths, values = [["stations.disk.mass"]], [22.0]
+    record = evaluate_case(base, "rotor.yaml", paths, analysis, values)
+    direct = parameter_threshold(case_data(base, paths, values), "rotor.yaml", "supports.damper.damping",
+                                 100.0, 8000.0, grid, count=7)
+    assert record["status"] == "ok", record["reason"]
+    assert record["result"]["crossings"] == list(direct.crossings) and direct.crossings
+
+
+def test_a_peak_real_case_is_the_largest_real_part_of_its_roots():
+    from asymrotor_cli.analyses.root_evaluation import eig_roots
+    from asymrotor_cli.analyses.study_cases import case_data, evaluate_case
+    from asymrotor_cli.rotorfile.assembly import model_from_data
+
+    base = _base()
+    speeds = (5500 * math.pi / 30, 8500 * math.pi / 30)
+    analysis = CaseAnalysis("peak-real", running_speeds=speeds)
+    paths, values = [["supports.damper.damping"]], [450.0]
+    record = evaluate_case(base, "rotor.yaml", paths, analysis, values)
+    model = model_from_data(case_data(base, paths, values), "rotor.yaml")
+    direct = [eig_roots(model, s) for s in speeds]
+    assert record["status"] == "ok", record["reason"]
+    assert record["result"]["max_real_per_s"] == [r.max_real for r in direct]
+    assert record["result"]["unstable_at_running_speeds"] == [bool(r.margin > 0) for r in direct]
+
+
+def test_values_the_rotor_file_cannot_take_make_a_failed_case_with_its_reason():
+    from asymrotor_cli.analyses.study_cases import evaluate_case
+
+    record = evaluate_case(_base(), "rotor.yaml", [["stations.disk.mass"]], CaseAnalysis("threshold", (400.0, 900.0)),
+                           [-1.0])
+    assert record["status"] == "failed" and record["result"] is None
+    assert "stations[1].mass" in record["reason"] and "expected a mass >= 0" in record["reason"]

@@ -61,6 +61,7 @@ def test_a_grid_varies_the_first_parameter_slowest():
 
 @pytest.mark.parametrize("kind, values, reference", [
     ("uniform", {"low": 2.0, "high": 5.0}, stats.uniform(2.0, 3.0)),
+    ("log-uniform", {"low": 1e7, "high": 1.5e8}, stats.loguniform(1e7, 1.5e8)),
     ("normal", {"mean": 5.0, "std": 0.5}, stats.norm(5.0, 0.5)),
     ("truncated-normal", {"mean": 5.0, "std": 1.0, "low": 4.5, "high": 8.0}, stats.truncnorm(-0.5, 3.0, 5.0, 1.0)),
     ("lognormal", {"median": 2.0, "sigma": 0.3}, stats.lognorm(0.3, scale=2.0)),

@@ -43,6 +43,7 @@ from asymrotor_cli.analyses.undamped_criticals import (
 )
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel, Unbalance
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "CriticalSpeed",
@@ -325,6 +326,7 @@ def _damped_row(responses: _Responses, critical: UndampedCritical,
                          float(amplification), required, actual, operating)
 
 
+@one_blas_thread
 def critical_speed_table(model: RotorModel, speed_range: tuple[float, float], *,
                          operating_range: tuple[float, float] | None = None,
                          damped: bool = True) -> CriticalSpeedTable:

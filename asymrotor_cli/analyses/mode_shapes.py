@@ -37,6 +37,7 @@ import numpy as np
 from asymrotor_cli.analyses.root_evaluation import eig_roots
 from asymrotor_cli.errors import ModelError, OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.root_sets import Root, RootSet
 
 __all__ = [
@@ -250,6 +251,7 @@ def _dense_shapes(model: RotorModel, speed: float, values: np.ndarray) -> tuple[
     return blocks[:, :, 0:2], blocks[:, :, 2:4]
 
 
+@one_blas_thread
 def mode_shapes(
     model: RotorModel,
     speed: float,

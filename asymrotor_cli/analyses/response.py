@@ -67,6 +67,7 @@ from asymrotor_cli.analyses.response_results import (
 )
 from asymrotor_cli.errors import ModelError, OptionError
 from asymrotor_cli.model.rotor import RotorModel, Unbalance
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "STANDARD_GRAVITY",
@@ -406,6 +407,7 @@ def _check_speed(speed: float) -> None:
 # --------------------------------------------------------------------------
 
 
+@one_blas_thread
 def forced_response(
     model: RotorModel,
     speeds: Sequence[float] | np.ndarray,

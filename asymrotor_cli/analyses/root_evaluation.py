@@ -17,6 +17,7 @@ from asymrotor_cli.analyses.speed_grids import (
 )
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "eig_roots",
@@ -25,6 +26,7 @@ __all__ = [
 ]
 
 
+@one_blas_thread
 def eig_roots(
     model: RotorModel,
     speed: float,

@@ -29,6 +29,7 @@ from asymrotor_cli.analyses.undamped_criticals import (
     critical_speed_map,
 )
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "RotorReport",
@@ -73,6 +74,7 @@ class RotorReport:
     notes: tuple[str, ...] = ()
 
 
+@one_blas_thread
 def rotor_report(model: RotorModel, speeds: np.ndarray, *, operating_range: tuple[float, float] | None = None,
                  progress: ProgressCallback | None = None) -> RotorReport:
     """Run the analyses the report shows.

@@ -39,6 +39,7 @@ from asymrotor_cli.analyses.scan_results import (
 from asymrotor_cli.analyses.speed_grids import ProgressCallback, scan_speed_grid
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "parameter_threshold",
@@ -66,6 +67,7 @@ def scan_options(model: RotorModel, speeds: Any, method: str, frequency_factor: 
 # --------------------------------------------------------------------------
 
 
+@one_blas_thread
 def parameter_threshold(
     raw_data: Mapping[str, Any],
     source: str,
@@ -184,6 +186,7 @@ def flats_sections(raw_data: Mapping[str, Any]) -> dict[str, int]:
     return found
 
 
+@one_blas_thread
 def diameter_scan(
     raw_data: Mapping[str, Any],
     source: str,

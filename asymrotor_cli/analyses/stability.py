@@ -39,6 +39,7 @@ from asymrotor_cli.analyses.zero_crossings import (
     unstable_runs,
 )
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "sign_change_partner",
@@ -226,6 +227,7 @@ def _followed_peak(
 # --------------------------------------------------------------------------
 
 
+@one_blas_thread
 def sweep(
     model: RotorModel,
     speeds: Sequence[float] | np.ndarray,
@@ -297,6 +299,7 @@ def _sweep_result(evaluator: RootEvaluator, grid: np.ndarray, root_sets: tuple[A
     )
 
 
+@one_blas_thread
 def threshold(
     model: RotorModel,
     speeds: Sequence[float] | np.ndarray,

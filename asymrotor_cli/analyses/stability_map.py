@@ -32,6 +32,7 @@ from asymrotor_cli.analyses.scans import check_interval, scan_options
 from asymrotor_cli.analyses.speed_grids import ProgressCallback
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 
 __all__ = [
     "PlaneBuilder",
@@ -132,6 +133,7 @@ def _axis(name: str, paths: Sequence[str], start: float, stop: float, count: int
     return tuple(dict.fromkeys(paths))
 
 
+@one_blas_thread
 def stability_map(
     raw_data: Mapping[str, Any],
     source: str,

@@ -73,7 +73,7 @@ def inverse_cdf(distribution: Any, u: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     distribution : SampledDistribution
-        ``uniform`` (low, high), ``normal`` (mean, std), ``truncated-normal``
+        ``uniform`` (low, high), ``log-uniform`` (low, high), ``normal`` (mean, std), ``truncated-normal``
         (mean, std, low, high) or ``lognormal`` (median, sigma), SI.
     u : ndarray
         Probabilities in (0, 1).
@@ -90,6 +90,9 @@ def inverse_cdf(distribution: Any, u: np.ndarray) -> np.ndarray:
     if kind == "uniform":
         low, high = distribution["low"], distribution["high"]
         return low + u * (high - low)
+    if kind == "log-uniform":
+        low, high = distribution["low"], distribution["high"]
+        return low * (high / low) ** u
     if kind == "normal":
         return stats.norm.ppf(u, loc=distribution["mean"], scale=distribution["std"])
     if kind == "truncated-normal":

@@ -41,6 +41,7 @@ import scipy.linalg
 from asymrotor_cli.analyses.mode_shapes import first_largest, normalised
 from asymrotor_cli.errors import ModelError
 from asymrotor_cli.model.rotor import RotorModel, SupportCoefficients
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.dense_assembly import DOFS, shaft_stiffness
 
 __all__ = [
@@ -200,6 +201,7 @@ def _iterated(model: RotorModel, order: int, top: float, start: float) -> tuple[
     return None
 
 
+@one_blas_thread
 def undamped_critical_speeds(model: RotorModel, top_speed: float, orders: tuple[int, ...] = (1, 2),
                              support_speed: float | None = None) -> tuple[UndampedCritical, ...]:
     """Every undamped critical speed of the given orders from 0 to ``top_speed``, by speed.
@@ -282,6 +284,7 @@ class CriticalSpeedMap:
     top_speed: float
 
 
+@one_blas_thread
 def critical_speed_map(model: RotorModel, top_speed: float, *, decades: float = 2.0, count: int = 41,
                        support_speed: float | None = None) -> CriticalSpeedMap:
     """Undamped 1x critical speeds with every support's direct stiffness set to one value, over a log range.

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-__all__ = ["performance_page", "chain_line"]
+import math
+
+__all__ = ["performance_page", "study_section", "with_study_section", "chain_line"]
+
+#: The heading that starts section 8 (the study benchmark, measured by ``asymrotor_cli.bench_studies``).
+STUDY_HEADING = "## 8. Studies"
 
 
 def performance_page(figures: dict) -> str:
@@ -120,7 +125,56 @@ def performance_page(figures: dict) -> str:
     ]
     if "anisotropic" in figures:
         lines += anisotropic_section(figures["anisotropic"])
+    if "studies" in figures:
+        lines += study_section(figures["studies"])
     return "\n".join(lines)
+
+
+def study_section(rows: dict) -> list[str]:
+    """Section 8: threshold cases of config3 through the Dask engine (issue 17's benchmark)."""
+    one, two = rows["workers_1"], rows["workers_2"]
+
+    def overhead(row: dict) -> str:
+        return "-" if row["overhead"] is None else f"{100 * row['overhead']:.1f} %"
+
+    return [
+        f"{STUDY_HEADING}: {rows['cases']} threshold cases of `rotors/config3.yaml` (mesh 3 cm)",
+        "",
+        "Regenerate with `python -m asymrotor_cli.bench_studies --write docs/figures/study-benchmark.json`",
+        "(about ten minutes on two cores; it rewrites this section).  Monte Carlo cases over the central",
+        "mass and both bearings' damping, each a threshold search over the rotor file's 41 speeds; measured",
+        f"side by side in one run: {rows['serial_cases']} of the cases (every n-th) one by one in the benchmark process",
+        "without Dask, then the whole study on an embedded cluster of one worker and of two.  Wall times",
+        "from the first task sent to the last result (the cluster's start, "
+        f"{one['with_cluster_start_s'] - one['wall_s']:.1f} s and {two['with_cluster_start_s'] - two['wall_s']:.1f} s, "
+        "is not in them); overhead: the share of the workers' wall time not spent in cases.",
+        "",
+        f"Machine: {rows['machine']}",
+        "",
+        "| run | cases/s | wall [s] | tasks x cases | overhead |",
+        "| --- | --- | --- | --- | --- |",
+        f"| serial, no Dask ({rows['serial_cases']} cases) | {rows['serial_cases_per_s']:.2f} | - | - | - |",
+        f"| 1 worker | {one['cases_per_s']:.2f} | {one['wall_s']:.1f} | {one['tasks']} x {one['batch_size']} | {overhead(one)} |",
+        f"| 2 workers | {two['cases_per_s']:.2f} | {two['wall_s']:.1f} | {two['tasks']} x {two['batch_size']} | {overhead(two)} |",
+        "",
+        f"Two workers / one: **{rows['two_over_one']:.2f}x**; one worker / the serial loop: "
+        f"**{rows['one_worker_over_serial']:.3f}**, measured one after the other on different cases of the same mix, so",
+        "the machine's drift enters it (cases timed alternately in this process and in a worker agreed to",
+        "+-10 %); the engine's own share of the workers' time is the last column.",
+        "",
+        f"Cluster size for 10^6 cases an hour (278 cases/s) at the two-worker rate per worker "
+        f"({two['cases_per_s'] / 2:.2f} cases/s): about **{rows['workers_for_target']:.0f} workers** (cores), for "
+        f"example {math.ceil(rows['workers_for_target'] / 32)} nodes of 32 cores; the scheduler handles far more than the "
+        f"{278 / 16:.0f} tasks a second that 16-case batches would ask of it (Dask's scheduler manages some",
+        "thousands a second), and each result is a few hundred bytes.",
+        "",
+    ]
+
+
+def with_study_section(page: str, rows: dict) -> str:
+    """The performance page with section 8 replaced by (or given) the figures ``rows``."""
+    head = page.split(STUDY_HEADING, 1)[0].rstrip("\n")
+    return head + "\n\n" + "\n".join(study_section(rows)).rstrip("\n") + "\n"
 
 
 def anisotropic_section(row: dict) -> list[str]:

@@ -128,6 +128,14 @@ def sensitivity_figure(result: Any) -> Any | None:
     return figure
 
 
+def _geometric(values: np.ndarray) -> bool:
+    """Whether grid values are evenly spaced in the logarithm over at least a factor of 10 (drawn on a log axis)."""
+    if values.size < 3 or not (values > 0).all() or values.max() < 10 * values.min():
+        return False
+    steps = np.diff(np.log(values))
+    return bool(np.allclose(steps, steps[0], rtol=1e-6))
+
+
 def grid_map_figure(result: Any) -> Any | None:
     """For a grid of one or two parameters: the threshold (or first output) over the grid, failures marked."""
     if result.design.method != "grid" or len(result.study.parameters) > 2:
@@ -145,6 +153,8 @@ def grid_map_figure(result: Any) -> Any | None:
         axis.plot(axes[0][failed], np.zeros(int(failed.sum())), "x", color="#cc3311", label="failed")
         axis.set_xlabel(names[0])
         axis.set_ylabel(column)
+        if _geometric(axes[0]):
+            axis.set_xscale("log")
     else:
         grid = values.reshape(len(axes[0]), len(axes[1]))
         mesh = axis.pcolormesh(axes[1], axes[0], grid, shading="nearest", cmap="viridis")
@@ -156,6 +166,10 @@ def grid_map_figure(result: Any) -> Any | None:
         axis.plot(xx[failed.reshape(grid.shape)], yy[failed.reshape(grid.shape)], "x", color="#cc3311", label="failed")
         axis.set_xlabel(names[1])
         axis.set_ylabel(names[0])
+        if _geometric(axes[1]):
+            axis.set_xscale("log")
+        if _geometric(axes[0]):
+            axis.set_yscale("log")
     if axis.get_legend_handles_labels()[0]:
         axis.legend(fontsize=8, loc="best")
     axis.set_title(f"{result.study.name}: {column} over the grid")

@@ -49,10 +49,10 @@ class SampledDistribution:
 
     Parameters
     ----------
-    type : {"uniform", "normal", "truncated-normal", "lognormal"}
+    type : {"uniform", "log-uniform", "normal", "truncated-normal", "lognormal"}
         A tolerance band is given as the uniform or normal distribution it stands for.
     values : tuple of (str, float)
-        Its numbers: low/high, mean/std, mean/std/low/high, median/sigma, in
+        Its numbers: low/high (uniform, log-uniform), mean/std, mean/std/low/high, median/sigma, in
         the SI unit of the parameter (sigma of a lognormal is a plain number).
     """
 
@@ -279,11 +279,13 @@ def _distribution(given: Distribution, kind: str, at: FieldPath, where: _Located
         return where.si(getattr(given, key), kind, (*at, key))
 
     kind_name = units.kind_label(kind)
-    if given.type == "uniform":
+    if given.type in ("uniform", "log-uniform"):
         low, high = si("low"), si("high")
         if not high > low:
             raise where.error((*at, "high"), f"expected high above low ({low:.6g} {units.SI_UNITS[kind]}), got {high:.6g}")
-        return SampledDistribution("uniform", (("low", low), ("high", high)))
+        if given.type == "log-uniform" and not low > 0:
+            raise where.error((*at, "low"), f"a log-uniform distribution needs a positive low, got {given.low!r}")
+        return SampledDistribution(given.type, (("low", low), ("high", high)))
     if given.type in ("normal", "truncated-normal"):
         mean, std = si("mean"), si("std")
         if not std > 0:

@@ -47,7 +47,7 @@ MAX_GRID_VALUES: int = 1000
 #: Most rotor-file paths one parameter, or the fixed settings, may hold.
 MAX_PATHS: int = 64
 
-DISTRIBUTION_TYPES: tuple[str, ...] = ("uniform", "normal", "truncated-normal", "lognormal", "tolerance")
+DISTRIBUTION_TYPES: tuple[str, ...] = ("uniform", "log-uniform", "normal", "truncated-normal", "lognormal", "tolerance")
 SAMPLING_METHODS: tuple[str, ...] = ("monte-carlo", "latin-hypercube", "sobol", "grid")
 ANALYSIS_TYPES: tuple[str, ...] = ("threshold", "parameter-threshold", "peak-real")
 
@@ -95,6 +95,7 @@ PathText = bounded_text(300)
 # which keys each distribution needs (the rest must be absent)
 _DISTRIBUTION_KEYS: dict[str, tuple[str, ...]] = {
     "uniform": ("low", "high"),
+    "log-uniform": ("low", "high"),
     "normal": ("mean", "std"),
     "truncated-normal": ("mean", "std", "low", "high"),
     "lognormal": ("median", "sigma"),
@@ -106,17 +107,19 @@ _OPTIONAL_KEYS: dict[str, tuple[str, ...]] = {"tolerance": ("shape",)}
 class Distribution(FrozenModel):
     """The distribution of one sampled parameter.
 
-    ``uniform`` (low, high); ``normal`` (mean, std); ``truncated-normal``
+    ``uniform`` (low, high); ``log-uniform`` (low, high, both positive:
+    uniform in the logarithm, for quantities known to a factor, such as
+    bearing coefficients); ``normal`` (mean, std); ``truncated-normal``
     (mean, std, low, high); ``lognormal`` (median, sigma: the standard
     deviation of the logarithm, a plain number); ``tolerance`` (band:
     ``"5.72 cm +- 0.05 mm"``, uniform over the band, or with
     ``shape: normal`` normal with the band at three standard deviations).
     """
 
-    type: Literal["uniform", "normal", "truncated-normal", "lognormal", "tolerance"] = Field(
-        description="uniform, normal, truncated-normal, lognormal or tolerance")
-    low: Value | None = Field(None, description="lower bound (uniform, truncated-normal)")
-    high: Value | None = Field(None, description="upper bound (uniform, truncated-normal)")
+    type: Literal["uniform", "log-uniform", "normal", "truncated-normal", "lognormal", "tolerance"] = Field(
+        description="uniform, log-uniform, normal, truncated-normal, lognormal or tolerance")
+    low: Value | None = Field(None, description="lower bound (uniform, log-uniform, truncated-normal)")
+    high: Value | None = Field(None, description="upper bound (uniform, log-uniform, truncated-normal)")
     mean: Value | None = Field(None, description="mean (normal, truncated-normal: of the untruncated normal)")
     std: Value | None = Field(None, description="standard deviation (normal, truncated-normal), same kind as the mean")
     median: Value | None = Field(None, description="median (lognormal), positive")

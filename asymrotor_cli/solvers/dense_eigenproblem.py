@@ -18,6 +18,7 @@ import numpy as np
 import scipy.linalg
 
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.dense_reduction import Reduction, reduce
 
 __all__ = ["dense_eigen", "dense_roots", "state_matrix"]
@@ -209,6 +210,7 @@ def _in_region(
     return keep
 
 
+@one_blas_thread
 def dense_roots(
     model: RotorModel,
     speed: float,

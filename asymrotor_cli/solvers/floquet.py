@@ -70,6 +70,7 @@ import scipy.linalg
 
 from asymrotor_cli.errors import ModelError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.dense_assembly import DOFS, JROT
 from asymrotor_cli.solvers.dense_eigenproblem import state_matrix
 from asymrotor_cli.solvers.dense_reduction import Reduction, reduce
@@ -283,6 +284,7 @@ def monodromy(
     return fine, steps, error
 
 
+@one_blas_thread
 def floquet_exponents(
     model: RotorModel, speed: float, steps: int | None = None, tolerance: float = 1e-10
 ) -> FloquetResult:

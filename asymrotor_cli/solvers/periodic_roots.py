@@ -36,6 +36,7 @@ import numpy as np
 
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.hill_chain import HarmonicModes, hill_system
 from asymrotor_cli.solvers.root_sets import (
     Root,
@@ -269,6 +270,7 @@ def settled(coarse: RootSet, fine: RootSet) -> bool:
     return _exponent_gap(low.value, high.value, speed) <= HARMONIC_TOLERANCE * max(abs(high.value), speed)
 
 
+@one_blas_thread
 def find_periodic_roots(
     model: RotorModel,
     speed: float,

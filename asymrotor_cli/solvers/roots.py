@@ -19,6 +19,7 @@ import numpy as np
 
 from asymrotor_cli.errors import OptionError
 from asymrotor_cli.model.rotor import RotorModel
+from asymrotor_cli.solvers.blas_threads import one_blas_thread
 from asymrotor_cli.solvers.boundary_systems import boundary_system
 from asymrotor_cli.solvers.newton import newton_batch
 from asymrotor_cli.solvers.root_recovery import (
@@ -68,6 +69,7 @@ def predicted_values(previous: RootSet, speed: float) -> np.ndarray:
     return np.array(out, dtype=complex)
 
 
+@one_blas_thread
 def find_roots(
     model: RotorModel,
     speed: float,

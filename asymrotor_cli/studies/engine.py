@@ -127,8 +127,16 @@ def dask_client(scheduler: str | None, workers: int) -> Iterator[Any]:
     except (OSError, TimeoutError, ValueError) as error:
         raise OptionError(f"cannot reach the Dask scheduler {scheduler!r}: {error}") from None
     with client:
-        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
-        client.run(_warm_worker)
+        try:
+            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+        except TimeoutError:
+            raise OptionError(f"no worker joined the Dask scheduler {scheduler!r} within {CONNECT_TIMEOUT:g} s; "
+                              "start workers with: dask worker ADDRESS --nthreads 1") from None
+        try:
+            client.run(_warm_worker)
+        except Exception as error:  # noqa: BLE001 - whatever the remote workers raised
+            raise OptionError(f"the workers of {scheduler!r} cannot run asymrotor ({type(error).__name__}: {error}); "
+                              "install the same asymrotor version where they run") from None
         yield client
 
 
