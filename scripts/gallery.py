@@ -70,7 +70,7 @@ FIGURES: list[tuple[str, list[str], list[tuple[str, str]]]] = [
                                     "diameter (the paper's Fig. 6)."),
       ("config1-diameter-real-part.png", "Largest real part against speed, one curve per diameter (Fig. 5).")]),
     ("Studies: tolerances and sensitivity (`study`)",
-     ["study", "studies/reconstruction.yaml", "--out", "{out}"],
+     ["study", "studies/reconstruction.yaml", "--accept-incomplete", "--out", "{out}"],
      [("reconstruction-threshold.png",
        "Histogram and empirical CDF of configuration 3's threshold over 256 Latin hypercube cases of the "
        "reconstruction's plausible ranges, the running speeds marked; cases stable over the whole speed range "
@@ -82,7 +82,7 @@ FIGURES: list[tuple[str, list[str], list[tuple[str, str]]]] = [
        "Spearman rank correlation of the threshold and of the peak real part with each unknown, largest "
        "first (a tornado chart).")]),
     ("Studies: a design grid (`study`)",
-     ["study", "studies/bearing-grid.yaml", "--out", "{out}"],
+     ["study", "studies/bearing-grid.yaml", "--accept-incomplete", "--out", "{out}"],
      [("bearing-grid-map.png",
        "Threshold speed over a 6 x 5 grid of both bearings' damping and the central mass; designs stable "
        "over the speed range and failed cases marked.")]),

@@ -970,37 +970,45 @@ def _render_study(w: Any, study: dict[str, Any], calibrated_rpm: float) -> None:
       "positions or disk inertias (the central disk's width, where the flats sit, the end disks' diameter, "
       "the bearing land) are held at their values: each changes several derived numbers of the rotor file "
       "at once.  The central mass is varied without its inertias, the density without the disks' masses.\n")
-    rows = [[f"P{p['percentile']:g}", "above the range" if p["rpm"] is None else f"{p['rpm']:.0f}"]
+    top = study["analysis"]["speed_grid_rpm"][-1]
+    stable_share = study["stable_in_range_cases"] / max(1, study["ok"])
+    rows = [[f"P{p['percentile']:g}", f"no instability up to {top:.0f} rpm" if p["rpm"] is None else f"{p['rpm']:.0f}"]
             for p in study["threshold_percentiles_rpm"]]
     w(_table(["percentile", "threshold of configuration 3 (rpm)"], rows))
     w("")
-    w(f"{study['ok']} of {study['cases']} cases gave a certified answer ({study['failed']} failed); "
-      f"{study['stable_in_range_cases']} were stable over the whole range.  Probability of instability "
-      "(fraction of cases unstable there, Wilson 95 % interval):\n")
+    reasons = "; ".join(f"{r['reason']}" + (f" ({r['cases']} cases)" if r["cases"] > 1 else "")
+                        for r in study["failure_reasons"])
+    w(f"{study['ok']} of {study['cases']} cases gave a certified answer ({study['failed']} failed, so no verdict is "
+      f"claimed for them{': ' + reasons if reasons else ''}); "
+      f"{study['stable_in_range_cases']} ({100 * stable_share:.0f} %) were stable over the whole range, their threshold "
+      "counted above it.  Probability of instability (fraction of the cases with an answer unstable there, Wilson "
+      "95 % interval):\n")
     rows = [[f"{r['speed_rpm']:.0f}", f"{r['probability']:.3f}", f"{r['ci_low']:.3f}-{r['ci_high']:.3f}"]
             for r in study["running_speeds"]]
     w(_table(["running speed (rpm)", "probability", "95 % interval"], rows))
     w("")
+    outputs = {"threshold_speed_rpm": "the threshold speed", "peak_real_per_s": "the peak real part"}
     for entry in study["sensitivities"]:
         if entry["method"] != "spearman":
             continue
         ranked = sorted((r for r in entry["spearman"] if r["rho"] is not None), key=lambda r: -abs(r["rho"]))
-        w(f"Spearman rank correlation with {entry['output'].replace('_', ' ')}: "
+        w(f"Spearman rank correlation with {outputs.get(entry['output'], entry['output'])}: "
           + ", ".join(f"{r['parameter'].replace('_', ' ')} {r['rho']:+.2f}" for r in ranked) + ".\n")
     p5, p50, p95 = (next((p["rpm"] for p in study["threshold_percentiles_rpm"] if p["percentile"] == q), None)
                     for q in (5.0, 50.0, 95.0))
-    band = "above the range" if p95 is None else f"{p95:.0f} rpm"
+    upper = (f"to {p95:.0f} rpm (P95)" if p95 is not None else
+             f"upward, with {100 * stable_share:.0f} % of the cases stable up to {top:.0f} rpm")
     threshold = next((e for e in study["sensitivities"] if e["output"] == "threshold_speed_rpm"), None)
     leader = ""
     if threshold is not None:
-        top = max((r for r in threshold["spearman"] if r["rho"] is not None), key=lambda r: abs(r["rho"]))
-        leader = (f"; of the unknowns, {top['parameter'].replace('_', ' ')} moves it most "
-                  f"(rank correlation {top['rho']:+.2f})")
-    w(f"What the paper states thus pins configuration 3's threshold only to {p5:.0f} rpm (P5) to {band} (P95), "
+        first = max((r for r in threshold["spearman"] if r["rho"] is not None), key=lambda r: abs(r["rho"]))
+        leader = (f"; of the unknowns, the {first['parameter'].replace('_', ' ')} moves it most "
+                  f"(rank correlation {first['rho']:+.2f})")
+    w(f"What the paper states thus pins configuration 3's threshold only from {p5:.0f} rpm (P5) {upper}, "
       f"median {p50:.0f} rpm, against the calibrated rotor's {calibrated_rpm:.0f} rpm and the paper's 8800 rpm "
       f"predicted: the calibration against the paper's results (section 4) is what narrows it{leader}.  "
       "Sobol indices of the same unknowns come from the full-size study, `studies/reconstruction-full.yaml` "
-      "(Saltelli's scheme, 2304 cases on the 1 cm mesh, about 20 minutes on two cores).\n")
+      "(Saltelli's scheme, 2304 cases on the 1 cm mesh; not run for this page).\n")
 
 
 def _render_generator(w: Any, entry: dict[str, Any] | None) -> None:

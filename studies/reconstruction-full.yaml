@@ -7,7 +7,7 @@
 # they change several derived numbers at once (scripts/reconstruction.py).
 #
 # Full version: Sobol (Saltelli) sensitivity indices, 256 x (7 + 2) = 2304 cases on
-# the rotor file's converged 1 cm mesh; about 20 minutes on two cores.
+# the rotor file's converged 1 cm mesh (about 0.5 s a case: some 10-20 minutes on two cores).
 rotor: ../rotors/config3.yaml
 name: reconstruction-full
 description: "plausible-range uncertainty of configuration 3's threshold (docs/validation.md)"
