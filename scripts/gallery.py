@@ -72,7 +72,7 @@ FIGURES: list[tuple[str, list[str], list[tuple[str, str]]]] = [
     ("Studies: tolerances and sensitivity (`study`)",
      ["study", "studies/reconstruction.yaml", "--accept-incomplete", "--out", "{out}"],
      [("reconstruction-threshold.png",
-       "Histogram and empirical CDF of configuration 3's threshold over 256 Latin hypercube cases of the "
+       "Histogram and empirical CDF of configuration 3's threshold over 128 Latin hypercube cases of the "
        "reconstruction's plausible ranges, the running speeds marked; cases stable over the whole speed range "
        "counted above it."),
       ("reconstruction-probability.png",

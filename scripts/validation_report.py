@@ -978,8 +978,9 @@ def _render_study(w: Any, study: dict[str, Any], calibrated_rpm: float) -> None:
     w("")
     reasons = "; ".join(f"{r['reason']}" + (f" ({r['cases']} cases)" if r["cases"] > 1 else "")
                         for r in study["failure_reasons"])
+    them = "it" if study["failed"] == 1 else "them"
     w(f"{study['ok']} of {study['cases']} cases gave a certified answer ({study['failed']} failed, so no verdict is "
-      f"claimed for them{': ' + reasons if reasons else ''}); "
+      f"claimed for {them}{': ' + reasons if reasons else ''}); "
       f"{study['stable_in_range_cases']} ({100 * stable_share:.0f} %) were stable over the whole range, their threshold "
       "counted above it.  Probability of instability (fraction of the cases with an answer unstable there, Wilson "
       "95 % interval):\n")
@@ -987,12 +988,15 @@ def _render_study(w: Any, study: dict[str, Any], calibrated_rpm: float) -> None:
             for r in study["running_speeds"]]
     w(_table(["running speed (rpm)", "probability", "95 % interval"], rows))
     w("")
+    noise = 1.0 / math.sqrt(max(1, study["ok"] - 1))
+    w(f"Rank correlations (Spearman's rho over the {study['ok']} cases; its standard error for independent "
+      f"inputs is about 1/sqrt(n - 1) = {noise:.2f}, so a |rho| below about {2 * noise:.1f} is within sampling noise):\n")
     outputs = {"threshold_speed_rpm": "the threshold speed", "peak_real_per_s": "the peak real part"}
     for entry in study["sensitivities"]:
         if entry["method"] != "spearman":
             continue
         ranked = sorted((r for r in entry["spearman"] if r["rho"] is not None), key=lambda r: -abs(r["rho"]))
-        w(f"Spearman rank correlation with {outputs.get(entry['output'], entry['output'])}: "
+        w(f"- with {outputs.get(entry['output'], entry['output'])}: "
           + ", ".join(f"{r['parameter'].replace('_', ' ')} {r['rho']:+.2f}" for r in ranked) + ".\n")
     p5, p50, p95 = (next((p["rpm"] for p in study["threshold_percentiles_rpm"] if p["percentile"] == q), None)
                     for q in (5.0, 50.0, 95.0))

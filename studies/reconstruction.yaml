@@ -6,8 +6,8 @@
 # flat position, end-disk diameter, bearing land length) are not varied here:
 # they change several derived numbers at once (scripts/reconstruction.py).
 #
-# Quick version: 256 Latin hypercube cases on a 2 cm mesh, under five minutes
-# on two cores.  studies/reconstruction-full.yaml is the Sobol version.
+# Quick version: 128 Latin hypercube cases on a 2 cm mesh, about a minute
+# on two cores (five at most on a busy machine).  studies/reconstruction-full.yaml is the Sobol version.
 rotor: ../rotors/config3.yaml
 name: reconstruction
 description: "plausible-range uncertainty of configuration 3's threshold (docs/validation.md)"
@@ -36,7 +36,7 @@ parameters:
   - name: bearing_damping
     paths: [supports.bearing_left.damping, supports.bearing_right.damping]
     distribution: {type: log-uniform, low: 5000 N*s/m, high: 1.5e5 N*s/m}
-sampling: {method: latin-hypercube, cases: 256, seed: 1975}
+sampling: {method: latin-hypercube, cases: 128, seed: 1975}
 analysis:
   type: threshold
   speed_from: 4000 rpm

@@ -97,7 +97,7 @@ EXCLUDED: dict[tuple[str, str], str] = {
         "recalibrates the reconstructed rotor, about 15 minutes on two cores; no quick mode "
         "(--evaluate and --write-only do other things)",
     ("docs/studies.md", "asymrotor study studies/reconstruction.yaml --out out/study"):
-        "256 config3 cases, a minute on two cores: scripts/gallery.py runs exactly this command "
+        "128 config3 cases, a minute on two cores: scripts/gallery.py runs the same study "
         "(tests/test_gallery.py, long) for the gallery's study figures",
     ("docs/performance.md", "python -m asymrotor_cli.bench --write docs/performance.md"):
         "the full benchmark takes several minutes; its --quick mode is run by tests/test_bench.py",

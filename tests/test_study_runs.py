@@ -1,4 +1,4 @@
-"""A study run end to end on a real embedded Dask cluster, its store, and its case keys.
+"""A study run end to end on a real embedded Dask cluster (long), its store, its case keys, each analysis per case.
 
 The slower cluster checks (workers killed, a study killed and resumed, an
 external scheduler, Monte Carlo against a closed form) are in
@@ -95,6 +95,7 @@ def _threshold_rpm(rotor_text: str, damping: float) -> float | None:
     return found.threshold_speed_rpm
 
 
+@pytest.mark.long  # starts a Dask cluster (about 10 s); the default run keeps to three minutes
 def test_a_study_runs_on_a_local_cluster_and_a_rerun_takes_every_case_from_its_store(tmp_path, monkeypatch):
     (tmp_path / "rotor.yaml").write_text(ROTOR)
     (tmp_path / "study.yaml").write_text(STUDY)
