@@ -964,7 +964,7 @@ def _render_study(w: Any, study: dict[str, Any], calibrated_rpm: float) -> None:
     w("The sensitivities above move one unknown at a time by 10 %.  `studies/reconstruction.yaml` moves "
       f"them all at once over their plausible ranges (section 5): {names}, uniform (log-uniform for the "
       f"bearing coefficients), {study['cases']} Latin hypercube cases (seed {study['sampling']['seed']}) of "
-      "configuration 3 on the calibration's 2 cm mesh, each its threshold over "
+      "configuration 3 on a 3 cm mesh (within 10 rpm of the converged thresholds, section 7), each its threshold over "
       f"{study['analysis']['speed_grid_rpm'][0]:.0f}-{study['analysis']['speed_grid_rpm'][-1]:.0f} rpm "
       "(`asymrotor study studies/reconstruction.yaml`, docs/studies.md).  The unknowns that set station "
       "positions or disk inertias (the central disk's width, where the flats sit, the end disks' diameter, "

@@ -6,13 +6,13 @@
 # flat position, end-disk diameter, bearing land length) are not varied here:
 # they change several derived numbers at once (scripts/reconstruction.py).
 #
-# Quick version: 128 Latin hypercube cases on a 2 cm mesh, about a minute
+# Quick version: 128 Latin hypercube cases on a 3 cm mesh, about a minute
 # on two cores (five at most on a busy machine).  studies/reconstruction-full.yaml is the Sobol version.
 rotor: ../rotors/config3.yaml
 name: reconstruction
 description: "plausible-range uncertainty of configuration 3's threshold (docs/validation.md)"
 fixed:
-  analysis.max_field_length: 2 cm          # the calibration's mesh (docs/validation.md)
+  analysis.max_field_length: 3 cm          # thresholds within 10 rpm of the converged mesh (docs/validation.md, section 7)
 parameters:
   - name: elastic_modulus
     path: materials.steel.elastic_modulus

@@ -96,6 +96,9 @@ EXCLUDED: dict[tuple[str, str], str] = {
     ("docs/validation.md", "python scripts/calibrate.py"):
         "recalibrates the reconstructed rotor, about 15 minutes on two cores; no quick mode "
         "(--evaluate and --write-only do other things)",
+    ("docs/studies.md", "asymrotor study studies/bearing-grid.yaml --out out/grid"):
+        "30 config3 cases: scripts/gallery.py runs the same study (tests/test_gallery.py, long) for the "
+        "gallery's grid map",
     ("docs/studies.md", "asymrotor study studies/reconstruction.yaml --out out/study"):
         "128 config3 cases, a minute on two cores: scripts/gallery.py runs the same study "
         "(tests/test_gallery.py, long) for the gallery's study figures",

@@ -114,8 +114,10 @@ def dask_client(scheduler: str | None, workers: int) -> Iterator[Any]:
     for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler is None:
+        # the scheduler's HTTP routes on a free loopback port (None would take 127.0.0.1:8787, shared by every run)
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                          dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
+                Client(cluster) as client:
             client.run(_warm_worker)
             yield client
         return
