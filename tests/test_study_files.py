@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 import pytest
+from test_bad_options import ROTOR_YAML
 from typer.testing import CliRunner
 
 from asymrotor_cli.cli import app
@@ -20,26 +21,7 @@ from asymrotor_cli.errors import RotorFileError
 from asymrotor_cli.rotorfile.study_file import read_study
 from asymrotor_cli.rotorfile.study_spec import study_file_schema
 
-ROTOR = """\
-name: study test rotor
-include_shaft_mass: false
-materials:
-  steel: {elastic_modulus: 200 GPa, poisson_ratio: 0.3, density: 7850 kg/m^3}
-stations:
-  - {name: left, z: 0 m}
-  - {name: disk, z: 0.4 m, mass: 20 kg}
-  - {name: right, z: 0.8 m}
-sections:
-  - {name: flat_left, from: left, to: disk, material: steel,
-     shape: {type: flats, major_diameter: 6 cm, across_flats: 4.48 cm}}
-  - {name: flat_right, from: disk, to: right, material: steel,
-     shape: {type: flats, major_diameter: 6 cm, across_flats: 4.48 cm}}
-supports:
-  - {name: brg_left, station: left, stiffness: 1e9 N/m}
-  - {name: brg_right, station: right, stiffness: 1e9 N/m}
-  - {name: damper, station: disk, damping: 600 N*s/m}
-analysis: {speed_from: 4000 rpm, speed_to: 9000 rpm, speed_count: 4}
-"""
+ROTOR = ROTOR_YAML  # the options test rotor: two flats, two bearings and a damper at the disk
 
 GOOD = """\
 rotor: rotor.yaml

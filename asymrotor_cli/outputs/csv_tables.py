@@ -23,7 +23,7 @@ from asymrotor_cli.outputs.formatting import (
     header_lines,
     in_rpm,
     reference_values,
-    spreadsheet_text,
+    table_cell,
     tolerance_text,
     warning_lines,
 )
@@ -138,18 +138,6 @@ MODE_SHAPE_COLUMNS = (
 )
 
 
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return format_float(value)
-    return spreadsheet_text(str(value))
-
-
 def _ranges_text(ranges: Iterable[Any]) -> str:
     """Unstable ranges as ``from..to`` [rpm], ``;``-separated."""
     return ";".join(f"{format_float(r.start_rpm)}..{format_float(r.end_rpm)}" for r in ranges)
@@ -162,7 +150,7 @@ def _table(header: Sequence[str], columns: Sequence[str], rows: Iterable[Sequenc
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow([_cell(v) for v in row])
+        writer.writerow([table_cell(v) for v in row])
     return buffer.getvalue()
 
 

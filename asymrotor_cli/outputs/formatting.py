@@ -11,7 +11,7 @@ warnings.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,8 @@ __all__ = [
     "RPM_PER_RAD_S",
     "RotorSource",
     "format_float",
+    "round_trip_float",
+    "table_cell",
     "spreadsheet_text",
     "text_from_spreadsheet",
     "in_rpm",
@@ -78,6 +80,37 @@ def format_float(value: float | None) -> str:
     if math.isinf(value):
         return "inf" if value > 0 else "-inf"
     return format(value, FLOAT_FORMAT)
+
+
+def round_trip_float(value: float) -> str:
+    """A float as the shortest text that reads back to the same double (``repr``); nan, inf, -inf."""
+    value = float(value)
+    if math.isnan(value):
+        return "nan"
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return "0" if value == 0.0 else repr(value)
+
+
+def table_cell(value: Any, float_text: Callable[[float], str] = format_float) -> str:
+    """One CSV cell: ``""`` for None, true/false, integers as they are, floats by ``float_text``, text made safe.
+
+    Parameters
+    ----------
+    value : None, bool, int, float or other
+    float_text : callable
+        How a float is written: :func:`format_float` (12 significant digits,
+        the analyses' tables) or :func:`round_trip_float` (exact, a study's tables).
+    """
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return float_text(value)
+    return spreadsheet_text(str(value))
 
 
 #: First characters that make a spreadsheet read a cell as a formula (OWASP, CSV injection).

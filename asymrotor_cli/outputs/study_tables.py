@@ -21,7 +21,7 @@ from asymrotor_cli.analyses.study_summary import (
     output_columns,
     unit_suffix,
 )
-from asymrotor_cli.outputs.formatting import spreadsheet_text
+from asymrotor_cli.outputs.formatting import round_trip_float, table_cell
 
 __all__ = [
     "parameter_columns",
@@ -58,24 +58,12 @@ def case_rows(result: Any) -> tuple[tuple[str, ...], list[list[Any]]]:
     return columns, rows
 
 
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else ("inf" if value > 0 else "-inf"))
-    return spreadsheet_text(str(value))
-
-
 def _csv(columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow([_cell(v) for v in row])
+        writer.writerow([table_cell(v, round_trip_float) for v in row])
     return buffer.getvalue()
 
 
