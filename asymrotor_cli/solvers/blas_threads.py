@@ -8,12 +8,17 @@ dense eig from 0.8 s to 7.6-12 s, an in-process sweep from about 12 s to
 loaded already, so the public entry points limit the BLAS thread pools with
 threadpoolctl (a small, well-kept library made for exactly this) for the
 duration of the call and restore them afterwards.  Only the outermost
-decorated call of a thread changes the limits, so nested calls cost nothing.
+decorated call of a thread changes the limits, so nested calls cost nothing;
+the scan of the loaded libraries is kept between calls (0.2 ms a call
+instead of 6.5 ms with scipy loaded), and where the environment already
+asks every pool for one thread (the command line) nothing is done.
 """
 
 from __future__ import annotations
 
 import functools
+import os
+import sys
 import threading
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -23,6 +28,25 @@ __all__ = ["one_blas_thread", "is_limited"]
 F = TypeVar("F", bound=Callable[..., Any])
 
 _state = threading.local()
+#: threadpoolctl's scan of the loaded libraries (about 20 ms), kept while no module has been imported since.
+_scan: dict[str, Any] = {"modules": -1, "controller": None}
+#: Set by the command line before numpy loads: every pool has one thread already.
+_ONE_THREAD_ENVIRONMENT = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _controller() -> Any:
+    """threadpoolctl's controller of the BLAS pools loaded now (rescanned after new imports)."""
+    count = len(sys.modules)
+    if _scan["controller"] is None or _scan["modules"] != count:
+        from threadpoolctl import ThreadpoolController
+
+        _scan["controller"] = ThreadpoolController()
+        _scan["modules"] = len(sys.modules)
+    return _scan["controller"]
+
+
+def _already_single() -> bool:
+    return all(os.environ.get(name) == "1" for name in _ONE_THREAD_ENVIRONMENT)
 
 
 def one_blas_thread(function: F) -> F:
@@ -40,13 +64,11 @@ def one_blas_thread(function: F) -> F:
 
     @functools.wraps(function)
     def limited(*args: Any, **kwargs: Any) -> Any:
-        if getattr(_state, "depth", 0):
+        if getattr(_state, "depth", 0) or _already_single():
             return function(*args, **kwargs)
-        from threadpoolctl import threadpool_limits
-
         _state.depth = 1
         try:
-            with threadpool_limits(limits=1, user_api="blas"):
+            with _controller().limit(limits=1, user_api="blas"):
                 return function(*args, **kwargs)
         finally:
             _state.depth = 0
