@@ -6,11 +6,13 @@ the test on 127.0.0.1 and stopped by it (each in its own process group,
 with a time limit on every wait).
 
 The Monte Carlo check uses the undamped asymmetric Jeffcott rotor (a point
-mass m at mid-span of a massless shaft on rigid pins), unstable exactly
-between sqrt(k1/m) and sqrt(k2/m) with k = 1 / (L^3/(48 E I) + L/(4 kappa G A)
-+ 1/(2 kb)) per principal plane (e.g. Genta, "Dynamics of Rotating
-Systems", 2005, sec. 11.3): with m normal, the probability of instability
-at a running speed w is Phi((k2/w^2 - mu)/sigma) - Phi((k1/w^2 - mu)/sigma).
+mass m at mid-span of a massless shaft on rigid pins), with k = 1 / (L^3/(48 E I)
++ L/(4 kappa G A) + 1/(2 kb)) per principal plane.  In the rotating frame its
+roots at speed w solve (s^2 - w^2 + a1)(s^2 - w^2 + a2) + 4 w^2 s^2 = 0,
+a_i = k_i/m, a quadratic in u = s^2 (e.g. Genta, "Dynamics of Rotating
+Systems", 2005, sec. 11.3): unstable exactly when a1 < w^2 < a2, with the
+real root sqrt(u).  With m normal, the probability of instability at w is
+Phi((k2/w^2 - mu)/sigma) - Phi((k1/w^2 - mu)/sigma).
 """
 
 from __future__ import annotations
@@ -29,8 +31,6 @@ from pathlib import Path
 import pytest
 from scipy import stats
 from test_study_files import ROTOR
-
-from asymrotor_cli.analyses.speed_grids import SPEED_XTOL
 
 pytestmark = pytest.mark.long
 
@@ -74,6 +74,7 @@ parameters:
   - {name: mass, path: stations.disk.mass, distribution: {type: normal, mean: 5 kg, std: 0.5 kg}}
 sampling: {method: monte-carlo, cases: 48, seed: 4}
 analysis:
+  type: peak-real
   running_speeds: [2340 rpm]
 """
 
@@ -163,25 +164,20 @@ def reference(tmp_path_factory) -> dict[str, bytes]:
     return _tables(folder)
 
 
-@pytest.mark.parametrize("workers", [2, 4])
-def test_the_tables_do_not_depend_on_the_number_of_workers(tmp_path, reference, workers):
-    folder = _folder(tmp_path, f"w{workers}")
-    _run(folder, "--workers", str(workers))
+def test_the_tables_do_not_depend_on_the_number_of_workers(tmp_path, reference):
+    """4 workers here against the reference's 1; 2 workers: the resumed run below, and the external cluster."""
+    folder = _folder(tmp_path, "w4")
+    _run(folder, "--workers", "4")
     assert _tables(folder) == reference
     summary = json.loads((folder / "out" / "faults-summary.json").read_text())
-    assert summary["engine"]["workers"] == workers and summary["cases"] == 40
+    assert summary["engine"]["workers"] == 4 and summary["cases"] == 40
     # a few cases end in an undecided interval next to their threshold: failed, in the same way every time
     assert summary["failed"] == reference["cases.csv"].count(b",failed,") > 0
 
 
-def test_an_external_scheduler_gives_the_same_tables(tmp_path, reference):
-    folder = _folder(tmp_path, "external")
-    with external_cluster(tmp_path) as (address, _):
-        _run(folder, "--scheduler", address)
-    assert _tables(folder) == reference
-
-
-def test_a_worker_killed_mid_study_costs_nothing_but_time(tmp_path, reference):
+def test_an_external_cluster_that_loses_a_worker_mid_study_gives_the_same_tables(tmp_path, reference):
+    """A ``dask scheduler`` and two ``dask worker`` processes: the same tables as the embedded single worker,
+    even with one worker killed (SIGKILL, its whole process group) once the first results are in."""
     folder = _folder(tmp_path, "killed-worker")
     with external_cluster(tmp_path) as (address, workers):
         running = _run(folder, "--scheduler", address, wait=False)
@@ -196,6 +192,8 @@ def test_a_worker_killed_mid_study_costs_nothing_but_time(tmp_path, reference):
     assert _tables(folder) == reference
     keys = [json.loads(line)["key"] for line in (folder / "out" / "faults-store.jsonl").read_text().splitlines()]
     assert len(keys) == 40 and len(set(keys)) == 40  # every case done once
+    summary = json.loads((folder / "out" / "faults-summary.json").read_text())
+    assert summary["engine"]["workers"] == 2
 
 
 def test_a_study_killed_and_rerun_resumes_and_gives_the_same_tables(tmp_path, reference):
@@ -213,7 +211,8 @@ def test_a_study_killed_and_rerun_resumes_and_gives_the_same_tables(tmp_path, re
     assert not (folder / "out" / "faults-cases.csv").exists()
     done = _run(folder, "--workers", "2")
     assert f"{kept} taken from the store" in done.stdout
-    assert _tables(folder) == reference
+    assert _tables(folder) == reference  # and so 2 embedded workers give the 1-worker tables
+    assert json.loads((folder / "out" / "faults-summary.json").read_text())["engine"]["workers"] == 2
 
 
 def test_monte_carlo_probability_of_instability_matches_the_closed_form(tmp_path):
@@ -231,14 +230,21 @@ def test_monte_carlo_probability_of_instability_matches_the_closed_form(tmp_path
     bending = [span**3 / (48 * e * i) for i in (shaft.second_moment_xi, shaft.second_moment_eta)]
     shear = span / (4 * shaft.shear_coefficient * g * shaft.area)
     k1, k2 = (1.0 / (b + shear + 1 / 2e12) for b in bending)
+    speed = study.analysis.running_speeds[0]
     for record in result.records:
         assert record["status"] == "ok", record["reason"]
         (mass,) = record["values"]
-        start, end, *_ = record["result"]["unstable_ranges_rad_s"][0]
-        # located by brentq to SPEED_XTOL (0.01 rpm)
-        assert start == pytest.approx(math.sqrt(k1 / mass), abs=SPEED_XTOL)
-        assert end == pytest.approx(math.sqrt(k2 / mass), abs=SPEED_XTOL)
-    speed, found = result.summary.running[0]
+        a1, a2 = k1 / mass, k2 / mass
+        b, c = a1 + a2 + 2 * speed**2, (a1 - speed**2) * (a2 - speed**2)
+        u = (-b + math.sqrt(b * b - 4 * c)) / 2  # the larger root in s^2
+        (real,) = record["result"]["max_real_per_s"]
+        (unstable,) = record["result"]["unstable_at_running_speeds"]
+        assert unstable == (a1 < speed**2 < a2)
+        if unstable:
+            assert real == pytest.approx(math.sqrt(u), rel=1e-7)
+        else:  # undamped and stable: every root on the imaginary axis
+            assert abs(real) < 1e-6 * speed
+    _, found = result.summary.running[0]
     mu, sigma = 5.0, 0.5
     exact = stats.norm.cdf((k2 / speed**2 - mu) / sigma) - stats.norm.cdf((k1 / speed**2 - mu) / sigma)
     assert 0.2 < exact < 0.8  # a running speed where the question is open
