@@ -164,11 +164,12 @@ def _summary_text(study_file: Path, result: Any, written: Sequence[Path]) -> str
         unit = result.scan_unit
         lines.append(f"  stabilising value [{unit}]: "
                      + _percentiles(summary.crossing_percentiles, lambda v: f"{v:.6g}", "no crossing"))
+    share = "fraction of the designs unstable" if study.method == "grid" else "probability of instability"
     for speed, found in summary.running:
         if found.estimate is None:
             lines.append(f"  at {rpm_text(speed)}: no case with an answer")
             continue
-        lines.append(f"  at {rpm_text(speed)}: probability of instability {found.estimate:.3g} "
+        lines.append(f"  at {rpm_text(speed)}: {share} {found.estimate:.3g} "
                      f"(95 % interval {found.low:.3g} to {found.high:.3g}; {found.hits} of {found.decided} cases"
                      + (f"; {found.worst:.3g} with the {found.failed} failed cases counted unstable" if found.failed else "")
                      + ")")

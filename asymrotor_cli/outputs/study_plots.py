@@ -87,7 +87,7 @@ def probability_figure(result: Any) -> Any:
         axis.annotate(f"{x:.6g} rpm: {found.estimate:.3g}", (x, found.estimate), textcoords="offset points",
                       xytext=(6, 6), fontsize=8, color="#cc3311")
     axis.set_xlabel("running speed [rpm]")
-    axis.set_ylabel("probability of instability")
+    axis.set_ylabel("fraction of the designs unstable" if result.design.method == "grid" else "probability of instability")
     axis.set_ylim(-0.02, 1.02)
     axis.grid(True, alpha=0.3)
     if axis.get_legend_handles_labels()[0]:
