@@ -99,8 +99,8 @@ EXCLUDED: dict[tuple[str, str], str] = {
     ("docs/studies.md", "asymrotor study studies/bearing-grid.yaml --out out/grid"):
         "30 config3 cases: scripts/gallery.py runs the same study (tests/test_gallery.py, long) for the "
         "gallery's grid map",
-    ("docs/studies.md", "asymrotor study studies/reconstruction.yaml --out out/study"):
-        "128 config3 cases, a minute on two cores: scripts/gallery.py runs the same study "
+    ("docs/studies.md", "asymrotor study studies/reconstruction.yaml --accept-incomplete --out out/study"):
+        "128 config3 cases, a minute on two cores: scripts/gallery.py runs this command (its own --out) "
         "(tests/test_gallery.py, long) for the gallery's study figures",
     ("docs/performance.md", "python -m asymrotor_cli.bench --write docs/performance.md"):
         "the full benchmark takes several minutes; its --quick mode is run by tests/test_bench.py",
