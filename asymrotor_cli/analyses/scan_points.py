@@ -20,6 +20,7 @@ __all__ = [
     "SCAN_CHUNK",
     "ModelBuilder",
     "ScanOptions",
+    "available_cpus",
     "default_workers",
     "analyse_values",
     "fail_on_error",
@@ -103,13 +104,17 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity where the system tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
 def default_workers() -> int:
     """Worker processes used by default: the CPUs available, at most 4."""
-    try:
-        available = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        available = os.cpu_count() or 1
-    return max(1, min(4, available))
+    return min(4, available_cpus())
 
 
 def analyse_values(

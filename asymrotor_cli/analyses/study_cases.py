@@ -18,6 +18,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S
 from asymrotor_cli.errors import AsymrotorError
 
 __all__ = [
@@ -222,7 +223,7 @@ def _peak_real_result(model: Any, analysis: CaseAnalysis) -> tuple[dict[str, Any
         reals.append(_finite(found.max_real))
         flags.append(bool(found.margin > 0) if found.complete or found.margin > 0 else None)
         if not found.complete:
-            problems.append(f"{speed * 30 / math.pi:.6g} rpm: " + ("; ".join(found.warnings) or "incomplete"))
+            problems.append(f"{speed * RPM_PER_RAD_S:.6g} rpm: " + ("; ".join(found.warnings) or "incomplete"))
     result = {"max_real_per_s": reals, "unstable_at_running_speeds": flags}
     return result, ("no certified answer: " + "; ".join(problems)) if problems else None
 

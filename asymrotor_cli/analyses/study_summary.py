@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S
 from asymrotor_cli.analyses.study_cases import CaseAnalysis
 from asymrotor_cli.analyses.study_statistics import (
     PERCENTILES,
@@ -27,7 +28,6 @@ from asymrotor_cli.analyses.study_statistics import (
 )
 
 __all__ = [
-    "RPM_PER_RAD_S",
     "StudySummary",
     "unit_suffix",
     "speed_label",
@@ -36,7 +36,6 @@ __all__ = [
     "summarise_study",
 ]
 
-RPM_PER_RAD_S: float = 30.0 / math.pi
 #: Fewest cases with a finite output for a rank correlation.
 MIN_CORRELATION_CASES: int = 3
 

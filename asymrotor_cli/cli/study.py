@@ -63,14 +63,15 @@ def study(
 
             definition = read_study(study_file)
             status("starting the Dask cluster" if scheduler is None else f"connecting to {scheduler}")
-            result = run_study(definition, out, scheduler=scheduler, workers=_local_workers(workers, scheduler),
+            result = run_study(definition, out, scheduler=scheduler, workers=workers,
                                progress=lambda p: status(_progress_text(definition.name, p)))
-        files = _files(result, out, no_plot, plot_format.value)
+        summary = _summary(result)
+        files = _files(result, summary, out, no_plot, plot_format.value)
         from asymrotor_cli.outputs import atomic_files, json_records
 
         written = atomic_files.write_files(files)
         if json_:
-            typer.echo(json_records.to_json(_summary(result)), nl=False)
+            typer.echo(json_records.to_json(summary), nl=False)
         else:
             echo(_summary_text(study_file, result, written), quiet)
         failed = result.summary.failed
@@ -79,17 +80,6 @@ def study(
                  f"{out / (definition.name + '-summary.json')}); they count in no estimate")
     if failed and not accept_incomplete:
         raise typer.Exit(1)
-
-
-def _local_workers(workers: int | None, scheduler: str | None) -> int | None:
-    if scheduler is not None or workers is not None:
-        return workers
-    import os
-
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
 
 
 @contextmanager
@@ -125,14 +115,14 @@ def _summary(result: Any) -> dict[str, Any]:
     return summary_record(result, command, __version__)
 
 
-def _files(result: Any, out: Path, no_plot: bool, fmt: str) -> dict[Path, bytes | str]:
+def _files(result: Any, summary: dict[str, Any], out: Path, no_plot: bool, fmt: str) -> dict[Path, bytes | str]:
     from asymrotor_cli.outputs import json_records, study_tables
 
     name = result.study.name
     files: dict[Path, bytes | str] = {
         out / f"{name}-cases.csv": study_tables.cases_csv(result),
         out / f"{name}-cases.parquet": study_tables.cases_parquet(result),
-        out / f"{name}-summary.json": json_records.to_json(_summary(result)),
+        out / f"{name}-summary.json": json_records.to_json(summary),
     }
     if result.analysis.type == "threshold":
         files[out / f"{name}-ranges.csv"] = study_tables.ranges_csv(result)

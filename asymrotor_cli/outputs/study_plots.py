@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
+from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S
 from asymrotor_cli.analyses.study_statistics import probability_curve
 from asymrotor_cli.analyses.study_summary import (
-    RPM_PER_RAD_S,
     case_outputs,
     output_columns,
 )

@@ -15,8 +15,8 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+from asymrotor_cli.analyses.speed_grids import RPM_PER_RAD_S
 from asymrotor_cli.analyses.study_summary import (
-    RPM_PER_RAD_S,
     case_outputs,
     output_columns,
     unit_suffix,

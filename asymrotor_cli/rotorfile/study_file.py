@@ -234,13 +234,12 @@ def _fixed_data(rotor: RotorDocument, spec: StudyFileSpec, where: _Located) -> d
 
 def _kind(base: Mapping[str, Any], paths: tuple[str, ...], field: FieldPath, where: _Located) -> tuple[str, float]:
     kinds: dict[str, str] = {}
-    nominal = 0.0
-    for each in paths:
-        try:
+    try:
+        for each in paths:
             kinds[each] = parameter_kind(base, each)
-            nominal = get_parameter(base, each) if len(kinds) == 1 else nominal
-        except OptionError as error:
-            raise where.error(field, str(error)) from None
+        nominal = get_parameter(base, paths[0])  # the value the file gives the first path
+    except OptionError as error:
+        raise where.error(field, str(error)) from None
     if len(set(kinds.values())) > 1:
         listing = ", ".join(f"{p} ({units.kind_label(k)})" for p, k in kinds.items())
         raise where.error(field, f"paths moved together must hold the same kind of quantity, got {listing}")

@@ -151,7 +151,7 @@ def run_study(study: Any, out: Path | None = None, *, scheduler: str | None = No
     from contextlib import nullcontext
 
     from asymrotor_cli import __version__
-    from asymrotor_cli.analyses.scan_points import default_workers
+    from asymrotor_cli.analyses.scan_points import available_cpus
     from asymrotor_cli.studies import engine
     from asymrotor_cli.studies.case_store import CaseStore
 
@@ -173,7 +173,7 @@ def run_study(study: Any, out: Path | None = None, *, scheduler: str | None = No
                 records[int(record["case"])] = record
         reused = len(records)
         todo = [i for i in range(design.count) if i not in records]
-        local_workers = workers or default_workers()
+        local_workers = workers or available_cpus()
         size = engine.batch_size(len(todo), local_workers, study.batch_size)
         batches = [
             CaseBatch(study.rotor.data, study.rotor.path, paths, analysis,
